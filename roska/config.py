@@ -1,0 +1,182 @@
+"""Typed configuration: the dataclass schemas behind Hydra's ``conf/`` groups.
+
+Every group (``task/ method/ llm/ ppo/ scale/``) is validated against these schemas when Hydra
+composes the config, so a misspelt key or a wrong type fails at start-up. Values derived from
+the config (frames per epoch, TTS) are computed in code, never written back.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+
+METHODS = ("human", "sparse", "eureka", "roska", "roska_u", "roska_fixed")
+
+
+class ConfigError(ValueError):
+    """A configuration value is invalid; the message names the key."""
+
+
+def _check(cond: bool, key: str, msg: str) -> None:
+    if not cond:
+        raise ConfigError(f"{key}: {msg}")
+
+
+@dataclass
+class TaskConfig:
+    """A task: its registered name, a plain-words description, and constructor kwargs."""
+
+    name: str = "ant"
+    description: str = ""
+    kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class PPOConfig:
+    """PPO hyper-parameters (rl_games-like defaults of IsaacGymEnvs' locomotion tasks)."""
+
+    horizon: int = 32
+    ppo_epochs: int = 5
+    minibatch_size: int = 512
+    lr: float = 3e-4
+    lr_schedule: str = "adaptive"
+    kl_threshold: float = 0.008
+    min_lr: float = 1e-6
+    max_lr: float = 1e-2
+    gamma: float = 0.99
+    lmbda: float = 0.95
+    clip_epsilon: float = 0.2
+    entropy_coeff: float = 0.0
+    critic_coeff: float = 1.0
+    max_grad_norm: float = 1.0
+    actor_hidden: list[int] = field(default_factory=lambda: [256, 128, 64])
+    critic_hidden: list[int] = field(default_factory=lambda: [256, 128, 64])
+    activation: str = "elu"
+    init_log_std: float = 0.0
+    obs_norm: bool = True
+    normalize_reward: bool = True
+    update_threads: int = 1
+
+    def validate(self) -> None:
+        _check(self.horizon >= 1, "ppo.horizon", f"must be >= 1, got {self.horizon}")
+        _check(self.ppo_epochs >= 1, "ppo.ppo_epochs", f"must be >= 1, got {self.ppo_epochs}")
+        _check(self.minibatch_size >= 1, "ppo.minibatch_size", "must be >= 1")
+        _check(self.lr > 0, "ppo.lr", f"must be > 0, got {self.lr}")
+        _check(
+            self.lr_schedule in ("adaptive", "constant"),
+            "ppo.lr_schedule",
+            f"must be 'adaptive' or 'constant', got {self.lr_schedule!r}",
+        )
+        _check(0 < self.gamma <= 1, "ppo.gamma", f"must be in (0, 1], got {self.gamma}")
+        _check(0 <= self.lmbda <= 1, "ppo.lmbda", f"must be in [0, 1], got {self.lmbda}")
+        _check(self.clip_epsilon > 0, "ppo.clip_epsilon", "must be > 0")
+        _check(self.entropy_coeff >= 0, "ppo.entropy_coeff", "must be >= 0")
+        _check(self.max_grad_norm > 0, "ppo.max_grad_norm", "must be > 0")
+        _check(
+            self.activation in ("elu", "relu", "tanh"),
+            "ppo.activation",
+            f"must be elu, relu or tanh, got {self.activation!r}",
+        )
+        _check(len(self.actor_hidden) > 0, "ppo.actor_hidden", "needs at least one layer")
+        _check(len(self.critic_hidden) > 0, "ppo.critic_hidden", "needs at least one layer")
+
+
+@dataclass
+class ScaleConfig:
+    """Budgets, in epochs (one epoch = ``num_envs x ppo.horizon`` frames + one PPO update).
+
+    ``epochs_eureka`` is one from-scratch candidate's budget (Eureka's, and the ``human`` /
+    ``sparse`` baselines'); the other ``epochs_*`` are the co-evolution phases of Algorithm 1.
+    """
+
+    name: str = "small"
+    num_envs: int = 64
+    epochs_eureka: int = 300
+    epochs_init: int = 50
+    epochs_best: int = 250
+    epochs_bo: int = 20
+    epochs_post: int = 30
+    epochs_uniform: int = 300
+    rounds: int = 5
+    samples: int = 6
+    eval_steps: int = 0
+
+    def validate(self) -> None:
+        _check(self.num_envs >= 1, "scale.num_envs", f"must be >= 1, got {self.num_envs}")
+        for f in dataclasses.fields(self):
+            if f.name.startswith("epochs_"):
+                v = getattr(self, f.name)
+                _check(v >= 1, f"scale.{f.name}", f"must be >= 1, got {v}")
+        _check(self.rounds >= 1, "scale.rounds", "must be >= 1")
+        _check(self.samples >= 1, "scale.samples", "must be >= 1")
+        _check(self.eval_steps >= 0, "scale.eval_steps", "must be >= 0")
+
+
+@dataclass
+class MethodConfig:
+    """Which method runs: a baseline (``human``, ``sparse``), ``eureka`` or a ROSKA variant."""
+
+    name: str = "human"
+
+    def validate(self) -> None:
+        _check(self.name in METHODS, "method.name", f"must be one of {METHODS}, got {self.name!r}")
+
+
+@dataclass
+class LLMConfig:
+    """The reward designer: ``offline`` (embedded, deterministic) or a litellm model string."""
+
+    provider: str = "offline"
+    model: str = "offline"
+    temperature: float = 1.0
+    timeout_s: float = 120.0
+    max_retries: int = 4
+    api_key_env: str | None = None
+    api_base: str | None = None
+    cache_dir: str | None = None
+
+
+@dataclass
+class Config:
+    """The whole run."""
+
+    task: TaskConfig = field(default_factory=TaskConfig)
+    method: MethodConfig = field(default_factory=MethodConfig)
+    llm: LLMConfig = field(default_factory=LLMConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    scale: ScaleConfig = field(default_factory=ScaleConfig)
+    seed: int = 0
+    logger: str = "csv"
+    progress: bool = True
+    mujoco_threads: int = 2
+
+    def validate(self) -> None:
+        self.ppo.validate()
+        self.scale.validate()
+        self.method.validate()
+        _check(
+            self.logger in ("csv", "tensorboard", "both", "none"),
+            "logger",
+            f"must be csv, tensorboard, both or none, got {self.logger!r}",
+        )
+        _check(self.mujoco_threads >= 0, "mujoco_threads", "must be >= 0")
+
+
+def register_configs() -> None:
+    """Put the schemas into Hydra's ConfigStore (``roska_schema`` heads ``conf/config.yaml``)."""
+    cs = ConfigStore.instance()
+    cs.store(name="roska_schema", node=Config)
+
+
+def to_dataclass(cfg: Any) -> Config:
+    """A composed OmegaConf config as a validated :class:`Config` object."""
+    from omegaconf import OmegaConf
+
+    obj = OmegaConf.to_object(cfg)
+    if not isinstance(obj, Config):
+        raise ConfigError("the config was not composed from roska_schema")
+    obj.validate()
+    return obj

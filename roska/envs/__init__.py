@@ -1,0 +1,17 @@
+"""Natively batched MuJoCo tasks, registered with Gymnasium as ``roska/<Name>-v0``."""
+
+from roska.envs.base import BatchedTask, FieldSpec, StepOutput
+from roska.envs.registry import GYM_IDS, TASKS, make_task, register_envs, task_class
+
+register_envs()
+
+__all__ = [
+    "BatchedTask",
+    "FieldSpec",
+    "GYM_IDS",
+    "StepOutput",
+    "TASKS",
+    "make_task",
+    "register_envs",
+    "task_class",
+]

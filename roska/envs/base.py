@@ -1,0 +1,271 @@
+"""Natively batched MuJoCo tasks: one ``MjModel``, ``N`` simulations stepped by ``mujoco.batch``.
+
+A :class:`BatchedTask` is the core every adapter (Gymnasium vector env, single rendering env,
+torchrl env) stands on. It speaks torch on the CPU and never resets on its own: the adapters decide
+when (Gymnasium: same-step auto-reset; torchrl: the collector's partial ``_reset``).
+
+Each step yields, besides the observation,
+
+* the **reward-input state** (:attr:`BatchedTask.reward_state`): named batched tensors with the
+  names and layouts of IsaacGymEnvs' attributes for the task, the only inputs a reward function
+  may take (their specs are :attr:`BatchedTask.reward_state_spec`);
+* the **task score** (the paper's sparse fitness ``F``, Table 4), per copy and step;
+* the **human reward**: a port of IsaacGymEnvs' hand-designed reward, ``(total, {name: term})``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, ClassVar
+
+import mujoco
+import mujoco.batch
+import numpy as np
+import torch
+
+RewardFn = Callable[..., tuple[torch.Tensor, dict[str, torch.Tensor]]]
+
+
+@dataclasses.dataclass(frozen=True)
+class FieldSpec:
+    """Layout of one reward-input field.
+
+    Attributes:
+        shape: per-copy shape; the batched tensor is ``[N, *shape]`` (``()`` means ``[N]``).
+            Ignored when ``kind == "float"``.
+        batched: ``False`` for per-task constants without a batch dimension (joint limits).
+        dtype: the tensor's dtype (float32, or int64 for counters such as ``progress_buf``).
+        kind: ``"tensor"`` (a float32 torch tensor) or ``"float"`` (a Python float, e.g. ``dt``).
+        doc: one line for the environment source text.
+    """
+
+    shape: tuple[int, ...]
+    kind: str = "tensor"
+    doc: str = ""
+    batched: bool = True
+    dtype: torch.dtype = torch.float32
+
+    def full_shape(self, num_envs: int) -> tuple[int, ...]:
+        """Shape of the tensor for ``num_envs`` copies (``()`` for a float field)."""
+        if self.kind == "float":
+            return ()
+        return (num_envs, *self.shape) if self.batched else tuple(self.shape)
+
+    def annotation(self) -> str:
+        """The TorchScript type a reward function's parameter must carry for this field."""
+        return "float" if self.kind == "float" else "torch.Tensor"
+
+
+@dataclasses.dataclass
+class StepOutput:
+    """What one batched step returns (all tensors float32 or bool, on the CPU).
+
+    Attributes:
+        observation: ``[N, obs_dim]``.
+        task_score: ``[N]`` the sparse fitness of this step.
+        terminated: ``[N]`` bool, the episode ended (fall, object dropped, unstable sim).
+        truncated: ``[N]`` bool, the time limit was reached.
+        human_reward: ``[N]`` the human-designed reward.
+        human_terms: ``{name: [N]}`` its terms.
+        unstable: ``[N]`` bool, the simulation diverged (also counted as terminated).
+    """
+
+    observation: torch.Tensor
+    task_score: torch.Tensor
+    terminated: torch.Tensor
+    truncated: torch.Tensor
+    human_reward: torch.Tensor
+    human_terms: dict[str, torch.Tensor]
+    unstable: torch.Tensor
+
+
+class BatchedTask:
+    """Base class of roska's batched tasks.
+
+    Subclasses set the class attributes, build their ``MjModel`` in :meth:`build_model`, and
+    implement :meth:`_reset_state`, :meth:`_compute` and :meth:`human_reward`. Constructor keyword
+    arguments are the task's configuration (as in Gymnasium's MuJoCo envs).
+
+    Args:
+        num_envs: number of simulated copies ``N``.
+        seed: base seed; copy ``i`` draws its reset noise from its own generator spawned from it.
+        frame_skip: physics substeps per env step.
+        max_episode_steps: time limit, reported as truncation.
+        nthread: threads of the ``mujoco.batch.Batch`` (0: all cores).
+    """
+
+    name: ClassVar[str] = ""
+    #: the task in plain words (Table 4's task description)
+    description: ClassVar[str] = ""
+    #: attribute names of :attr:`reward_state` and their layouts (filled per instance)
+    reward_state_spec: dict[str, FieldSpec]
+
+    def __init__(
+        self,
+        num_envs: int = 64,
+        seed: int | None = 0,
+        frame_skip: int = 5,
+        max_episode_steps: int = 1000,
+        nthread: int = 2,
+    ) -> None:
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        if frame_skip < 1:
+            raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
+        if max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be >= 1, got {max_episode_steps}")
+        self.num_envs = int(num_envs)
+        self.frame_skip = int(frame_skip)
+        self.max_episode_steps = int(max_episode_steps)
+        self.model = self.build_model()
+        self.dt = float(self.model.opt.timestep * self.frame_skip)
+        self.batch = mujoco.batch.Batch(self.model, nsim=self.num_envs, nthread=nthread)
+        self._qpos = self.batch.bind("qpos")
+        self._qvel = self.batch.bind("qvel")
+        self._ctrl = self.batch.bind("ctrl")
+        self.progress_buf = torch.zeros(self.num_envs, dtype=torch.long)
+        self.nthread = nthread
+        self.seed(seed)
+
+    # -- to be provided by subclasses ------------------------------------------------------
+    def build_model(self) -> mujoco.MjModel:
+        raise NotImplementedError
+
+    @property
+    def observation_dim(self) -> int:
+        raise NotImplementedError
+
+    @property
+    def action_dim(self) -> int:
+        raise NotImplementedError
+
+    def _reset_state(self, ids: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
+        """Write initial ``qpos``/``qvel`` (and task buffers) of copies ``ids`` after a reset."""
+        raise NotImplementedError
+
+    def _apply_actions(self, actions: torch.Tensor) -> None:
+        raise NotImplementedError
+
+    def _compute(self, ids: torch.Tensor | None) -> None:
+        """Refresh the reward-input state (all copies, or only ``ids`` after a reset)."""
+        raise NotImplementedError
+
+    def _observation(self) -> torch.Tensor:
+        raise NotImplementedError
+
+    def _task_score(self) -> torch.Tensor:
+        raise NotImplementedError
+
+    def _terminated(self) -> torch.Tensor:
+        raise NotImplementedError
+
+    def human_reward(
+        self, state: Mapping[str, Any] | None = None
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """The ported IsaacGymEnvs reward on ``state`` (default: the current reward state)."""
+        raise NotImplementedError
+
+    @property
+    def reward_state(self) -> dict[str, Any]:
+        """Current reward-input state: ``{name: tensor [N, ...] or float}`` (live, do not write)."""
+        raise NotImplementedError
+
+    def source_text(self) -> str:
+        """The environment source text given to the LLM (like Eureka's ``*_obs.py``).
+
+        It names every reward-input attribute as ``self.<name>  # [N, ...]`` with its shape,
+        and shows how the observation is computed; a test keeps it true to the code.
+        """
+        raise NotImplementedError
+
+    # -- public API ------------------------------------------------------------------------
+    def seed(self, seed: int | None) -> None:
+        """Reseed every copy's generator: copy ``i`` gets child ``i`` of ``SeedSequence(seed)``."""
+        children = np.random.SeedSequence(seed).spawn(self.num_envs)
+        self._rngs = [np.random.default_rng(c) for c in children]
+
+    def reset(self, ids: torch.Tensor | np.ndarray | None = None, seed: int | None = None) -> torch.Tensor:
+        """Reset copies ``ids`` (all when ``None``) and return the whole observation ``[N, obs]``."""
+        if seed is not None:
+            self.seed(seed)
+        if ids is None:
+            idx = np.arange(self.num_envs)
+        else:
+            arr = ids.numpy() if isinstance(ids, torch.Tensor) else np.asarray(ids)
+            idx = np.flatnonzero(arr) if arr.dtype == bool else np.unique(arr.astype(np.int64))
+            if idx.size and (idx.min() < 0 or idx.max() >= self.num_envs):
+                raise IndexError(f"{self.name}: reset ids must lie in [0, {self.num_envs})")
+        if idx.size:
+            self.batch.reset(idx, stage=mujoco.mjtStage.mjSTAGE_NONE)
+            self._reset_state(idx, [self._rngs[i] for i in idx])
+            self.batch.forward(idx)
+            self.progress_buf[torch.from_numpy(idx)] = 0
+            self._compute(torch.from_numpy(idx))
+        return self._observation()
+
+    def step(self, actions: torch.Tensor) -> StepOutput:
+        """Advance every copy by one env step (``frame_skip`` substeps) under ``actions [N, A]``."""
+        if actions.shape != (self.num_envs, self.action_dim):
+            raise ValueError(
+                f"{self.name}: actions must have shape {(self.num_envs, self.action_dim)}, "
+                f"got {tuple(actions.shape)}"
+            )
+        actions = torch.nan_to_num(actions.detach().float(), nan=0.0).clamp(-1.0, 1.0)
+        self._apply_actions(actions)
+        self.batch.step(nstep=self.frame_skip)
+        self.progress_buf += 1
+        unstable = torch.from_numpy(
+            ~(np.isfinite(self._qpos).all(axis=1) & np.isfinite(self._qvel).all(axis=1))
+        )
+        if unstable.any():
+            # A diverged copy gets a fresh state before anything reads it, so no NaN reaches the
+            # observation or a reward; the copy is reported terminated (and unstable).
+            bad = np.flatnonzero(unstable.numpy())
+            self.batch.reset(bad, stage=mujoco.mjtStage.mjSTAGE_NONE)
+            self._reset_state(bad, [self._rngs[i] for i in bad])
+            self.batch.forward(bad)
+        self._compute(None)
+        total, terms = self.human_reward()
+        terminated = self._terminated() | unstable
+        truncated = (self.progress_buf >= self.max_episode_steps) & ~terminated
+        score = torch.where(unstable, torch.zeros_like(total), self._task_score())
+        return StepOutput(
+            observation=self._observation(),
+            task_score=score,
+            terminated=terminated,
+            truncated=truncated,
+            human_reward=torch.where(unstable, torch.zeros_like(total), total),
+            human_terms=terms,
+            unstable=unstable,
+        )
+
+    def get_data(self, i: int = 0) -> mujoco.MjData:
+        """A full ``MjData`` of copy ``i`` (with ``mj_forward`` run), e.g. for rendering."""
+        data = self.batch.get_data(i)
+        mujoco.mj_forward(self.model, data)
+        return data
+
+    def close(self) -> None:
+        self.batch = None  # type: ignore[assignment]
+
+
+def actuated_dof_maps(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hinge/slide joints driven by actuators, in joint order (IsaacGym's DOF order).
+
+    Returns:
+        ``(qpos_adr [D], dof_adr [D], actuator_of_dof [D])``: where each actuated DOF sits in
+        ``qpos`` and ``qvel``, and which actuator drives it, so ``actions[:, i]`` drives DOF ``i``.
+    """
+    pairs = []
+    for a in range(model.nu):
+        if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
+            raise ValueError("only joint-transmission actuators are supported")
+        pairs.append((int(model.actuator_trnid[a, 0]), a))
+    pairs.sort()
+    joints = np.array([j for j, _ in pairs])
+    return (
+        model.jnt_qposadr[joints].astype(np.int64),
+        model.jnt_dofadr[joints].astype(np.int64),
+        np.array([a for _, a in pairs], dtype=np.int64),
+    )

@@ -1,0 +1,139 @@
+"""torchrl face of a batched task, and the transform stack roska trains on.
+
+Data path (each hop a TensorDict key)::
+
+    BatchedTask --TaskEnv--> "observation", ("reward_state", name), "task_score", done flags
+      --StepCounter--> "step_count"
+      --RewardTransform--> "reward", ("reward_terms", name)
+      --RunningObsNorm--> "observation" (normalised; statistics belong to the policy's state)
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase, StepCounter, TransformedEnv
+
+from roska.envs.base import BatchedTask
+from roska.rl.transforms import RewardFunction, RewardTransform, RunningObsNorm
+
+
+class TaskEnv(EnvBase):
+    """A :class:`~roska.envs.base.BatchedTask` as a torchrl env of batch size ``[N]``.
+
+    Partial resets follow torchrl's ``"_reset"`` mask, so the collector resets only finished
+    copies. The raw ``reward`` it writes is the task score; :class:`RewardTransform` replaces it.
+
+    Args:
+        task: the batched task (owned by this env from now on).
+    """
+
+    def __init__(self, task: BatchedTask) -> None:
+        n = task.num_envs
+        super().__init__(batch_size=torch.Size([n]), device="cpu")
+        self.task = task
+        self.batched_state_keys = [
+            k for k, s in task.reward_state_spec.items() if s.kind == "tensor" and s.batched
+        ]
+        state_spec = Composite(
+            {
+                k: Unbounded(shape=(n, *task.reward_state_spec[k].shape), dtype=s.dtype)
+                for k, s in task.reward_state_spec.items()
+                if k in self.batched_state_keys
+            },
+            shape=(n,),
+        )
+        self.observation_spec = Composite(
+            observation=Unbounded(shape=(n, task.observation_dim), dtype=torch.float32),
+            reward_state=state_spec,
+            task_score=Unbounded(shape=(n, 1), dtype=torch.float32),
+            shape=(n,),
+        )
+        self.action_spec = Bounded(-1.0, 1.0, shape=(n, task.action_dim), dtype=torch.float32)
+        self.reward_spec = Unbounded(shape=(n, 1), dtype=torch.float32)
+        self.done_spec = Composite(
+            done=Categorical(2, shape=(n, 1), dtype=torch.bool),
+            terminated=Categorical(2, shape=(n, 1), dtype=torch.bool),
+            truncated=Categorical(2, shape=(n, 1), dtype=torch.bool),
+            shape=(n,),
+        )
+
+    def _state_td(self) -> TensorDict:
+        state = self.task.reward_state
+        return TensorDict(
+            {k: state[k] for k in self.batched_state_keys}, batch_size=self.batch_size
+        )
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        mask = None
+        if tensordict is not None and "_reset" in tensordict.keys():
+            mask = tensordict.get("_reset").reshape(-1)
+        obs = self.task.reset(mask)
+        n = self.batch_size
+        false = torch.zeros(*n, 1, dtype=torch.bool)
+        return TensorDict(
+            observation=obs,
+            reward_state=self._state_td(),
+            task_score=torch.zeros(*n, 1),
+            done=false,
+            terminated=false.clone(),
+            truncated=false.clone(),
+            batch_size=n,
+        )
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        out = self.task.step(tensordict.get("action"))
+        score = out.task_score.unsqueeze(-1)
+        term = out.terminated.unsqueeze(-1)
+        trunc = out.truncated.unsqueeze(-1)
+        return TensorDict(
+            observation=out.observation,
+            reward_state=self._state_td(),
+            task_score=score,
+            reward=score.clone(),
+            done=term | trunc,
+            terminated=term,
+            truncated=trunc,
+            batch_size=self.batch_size,
+        )
+
+    def _set_seed(self, seed: int | None) -> None:
+        self.task.seed(seed)
+
+
+def make_env(
+    task: BatchedTask,
+    reward: RewardFunction,
+    obs_norm: bool = True,
+) -> TransformedEnv:
+    """The env roska trains on: ``TaskEnv`` + step counter + reward slot + observation norm.
+
+    Args:
+        task: the batched task.
+        reward: the reward function to start with (``human``, ``sparse`` or a compiled one);
+            swap it later with ``env.transform[1].set_reward(...)`` or :func:`reward_transform`.
+        obs_norm: normalise observations with running statistics.
+    """
+    base = TaskEnv(task)
+    env = TransformedEnv(base, StepCounter())
+    env.append_transform(RewardTransform(reward, task))
+    if obs_norm:
+        env.append_transform(RunningObsNorm(task.observation_dim))
+    return env
+
+
+def reward_transform(env: TransformedEnv) -> RewardTransform:
+    """The :class:`RewardTransform` of an env built by :func:`make_env`."""
+    for t in env.transform:
+        if isinstance(t, RewardTransform):
+            return t
+    raise LookupError("this env has no RewardTransform")
+
+
+def obs_norm_transform(env: TransformedEnv) -> RunningObsNorm | None:
+    """The :class:`RunningObsNorm` of an env built by :func:`make_env`, if any."""
+    for t in env.transform:
+        if isinstance(t, RunningObsNorm):
+            return t
+    return None
