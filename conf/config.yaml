@@ -1,0 +1,25 @@
+# roska: python -m roska.main task=<name> method=<name> scale=<smoke|small|paper> seed=<int>
+defaults:
+  - roska_schema
+  - task: ant
+  - method: human
+  - llm: offline
+  - ppo: default
+  - scale: small
+  - _self_
+
+seed: 0
+# csv | tensorboard | both | none (torchrl loggers, written under the run directory)
+logger: csv
+progress: true
+# threads of mujoco.batch while collecting (torch uses one then; ppo.update_threads while updating)
+mujoco_threads: 2
+
+hydra:
+  run:
+    dir: outputs/${task.name}/${method.name}/${now:%Y-%m-%d_%H-%M-%S}_seed${seed}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${task.name}_${method.name}_${scale.name}_seed${seed}_${hydra.job.num}
+  job:
+    chdir: false

@@ -1,0 +1,3 @@
+# The embedded, deterministic reward designer (no network)
+provider: offline
+model: offline

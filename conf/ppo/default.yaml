@@ -1,0 +1,19 @@
+horizon: 32
+ppo_epochs: 5
+minibatch_size: 512
+lr: 3.0e-4
+lr_schedule: adaptive
+kl_threshold: 0.008
+gamma: 0.99
+lmbda: 0.95
+clip_epsilon: 0.2
+entropy_coeff: 0.0
+critic_coeff: 1.0
+max_grad_norm: 1.0
+actor_hidden: [256, 128, 64]
+critic_hidden: [256, 128, 64]
+activation: elu
+init_log_std: 0.0
+obs_norm: true
+normalize_reward: true
+update_threads: 1
