@@ -124,6 +124,14 @@ class BatchedTask:
         self._qpos = self.batch.bind("qpos")
         self._qvel = self.batch.bind("qvel")
         self._ctrl = self.batch.bind("ctrl")
+        # MuJoCo resets a diverged simulation itself (to qpos0, without reset noise) and counts a
+        # BADQPOS/BADQVEL/BADQACC warning: a rising count is how a divergence shows.
+        self._bad_warnings = [
+            int(mujoco.mjtWarning.mjWARN_BADQPOS),
+            int(mujoco.mjtWarning.mjWARN_BADQVEL),
+            int(mujoco.mjtWarning.mjWARN_BADQACC),
+        ]
+        self._warn_count = self._bad_warning_count()
         self.progress_buf = torch.zeros(self.num_envs, dtype=torch.long)
         self.nthread = nthread
         self.seed(seed)
@@ -179,6 +187,9 @@ class BatchedTask:
         """
         raise NotImplementedError
 
+    def _bad_warning_count(self) -> np.ndarray:
+        return np.asarray(self.batch.warning)[:, self._bad_warnings, 1].sum(axis=1)
+
     # -- public API ------------------------------------------------------------------------
     def seed(self, seed: int | None) -> None:
         """Reseed every copy's generator: copy ``i`` gets child ``i`` of ``SeedSequence(seed)``."""
@@ -215,9 +226,12 @@ class BatchedTask:
         self._apply_actions(actions)
         self.batch.step(nstep=self.frame_skip)
         self.progress_buf += 1
-        unstable = torch.from_numpy(
-            ~(np.isfinite(self._qpos).all(axis=1) & np.isfinite(self._qvel).all(axis=1))
+        warn = self._bad_warning_count()
+        unstable_np = (warn > self._warn_count) | ~(
+            np.isfinite(self._qpos).all(axis=1) & np.isfinite(self._qvel).all(axis=1)
         )
+        self._warn_count = warn
+        unstable = torch.from_numpy(unstable_np)
         if unstable.any():
             # A diverged copy gets a fresh state before anything reads it, so no NaN reaches the
             # observation or a reward; the copy is reported terminated (and unstable).

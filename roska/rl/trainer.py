@@ -212,7 +212,9 @@ class PPOTrainer:
             self.actor,
             frames_per_batch=self.frames_per_epoch,
             total_frames=-1,
+            # reward terms change names when the reward is swapped: no preallocated buffers
             use_buffers=False,
+            auto_register_policy_transforms=False,
         )
         self.epoch = 0
         self.frames = 0

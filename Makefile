@@ -1,0 +1,36 @@
+# Two commands for a newcomer:  `make demo` (set up + run the main job)  and  `make test`.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+export LITELLM_LOCAL_MODEL_COST_MAP := True
+export MUJOCO_GL ?= egl
+
+.PHONY: demo test lint bench setup clean
+
+$(VENV)/.installed: pyproject.toml constraints.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
+	touch $@
+
+setup: $(VENV)/.installed
+
+demo: $(VENV)/.installed
+	$(PY) -m roska.main $(ARGS)
+
+test: $(VENV)/.installed
+	$(VENV)/bin/ruff check .
+	$(PY) -m pytest -q $(ARGS)
+
+lint: $(VENV)/.installed
+	$(VENV)/bin/ruff check .
+
+$(VENV)/.bench: $(VENV)/.installed benchmarks/requirements.txt
+	$(PY) -m pip install --quiet -c constraints.txt -r benchmarks/requirements.txt
+	touch $@
+
+bench: $(VENV)/.bench
+	$(PY) benchmarks/env_throughput.py
+	$(PY) benchmarks/ppo_throughput.py
+
+clean:
+	rm -rf outputs multirun benchmarks/out

@@ -1,0 +1,107 @@
+"""PPOTrainer: records, state round trips, checkpoints, determinism, learning on ant."""
+
+import math
+
+import pytest
+import torch
+
+from roska.config import PPOConfig
+from roska.envs import make_task
+from roska.reward.builtin import builtin_reward
+from roska.rl.trainer import PPOTrainer, TrainingFailed
+
+TINY = PPOConfig(horizon=8, minibatch_size=32, ppo_epochs=2, actor_hidden=[32], critic_hidden=[32])
+
+
+def _trainer(seed=0, name="ant", cfg=TINY, n=4, reward="human"):
+    task = make_task(name, num_envs=n, seed=seed)
+    return PPOTrainer(task, builtin_reward(reward, task), cfg, seed=seed)
+
+
+def test_records():
+    tr = _trainer()
+    recs = tr.learn(3)
+    assert [r.epoch for r in recs] == [0, 1, 2]
+    assert [r.frames for r in recs] == [32, 64, 96]
+    assert tr.frames_per_epoch == 32
+    r = recs[-1]
+    assert set(r.terms) >= {"progress_reward", "alive_reward", "heading_reward"}
+    assert {"loss_objective", "loss_critic", "kl_approx"} <= set(r.losses)
+    assert math.isfinite(r.task_score) and r.wall_s > 0
+    assert r.to_dict()["terms"] == r.terms
+
+
+def test_determinism_under_seed():
+    a = [r.task_score for r in _trainer(seed=3).learn(3)]
+    b = [r.task_score for r in _trainer(seed=3).learn(3)]
+    c = [r.task_score for r in _trainer(seed=4).learn(3)]
+    assert a == b and a != c
+
+
+def test_state_dict_round_trip_and_checkpoint(tmp_path):
+    tr = _trainer(seed=1)
+    tr.learn(2)
+    sd = tr.state_dict()
+    assert set(sd) >= {"actor", "critic", "obs_norm", "reward_norm", "optim", "epoch", "frames"}
+    assert sd["obs_norm"]["count"].item() == 2 * 32
+    path = tmp_path / "policy.pt"
+    tr.save(path)
+    other = _trainer(seed=2)
+    other.load(path)
+    for part in ("actor", "critic", "obs_norm"):
+        got = other.state_dict()[part]
+        for k, v in sd[part].items():
+            assert torch.equal(got[k], v), (part, k)
+    assert other.epoch == 2 and other.frames == 64
+    # the loaded weights are the ones acting (the loss module shares them)
+    obs = torch.randn(5, tr.task.observation_dim)
+    v1 = tr.critic.module(obs)
+    v2 = other.critic.module(obs)
+    assert torch.allclose(v1, v2)
+
+
+def test_learning_updates_the_acting_policy():
+    tr = _trainer()
+    before = {k: v.clone() for k, v in tr.actor.state_dict().items()}
+    tr.learn(1)
+    after = tr.actor.state_dict()
+    assert any(not torch.equal(before[k], after[k]) for k in before)
+
+
+def test_non_finite_reward_fails_the_run_with_a_reason():
+    class Exploding:
+        name = "exploding"
+
+        def __call__(self, state):
+            x = 1.0 / (state["progress_buf"].float() - 3.0).abs().clamp(max=1.0) * 0.0 + (
+                torch.where(state["progress_buf"] >= 3, float("inf"), 0.0)
+            )
+            return x, {"blow_up": x}
+
+    task = make_task("ant", num_envs=2)
+    tr = PPOTrainer(task, Exploding(), TINY)
+    with pytest.raises(TrainingFailed, match="exploding") as err:
+        tr.learn(3)
+    assert err.value.records == [] or len(err.value.records) < 3
+    assert tr.failed
+
+
+def test_sparse_reward_trains_on_task_score():
+    tr = _trainer(reward="sparse")
+    rec = tr.learn(1)[0]
+    assert rec.terms == {"task_score": pytest.approx(rec.task_score)}
+    assert rec.reward == pytest.approx(rec.task_score)
+
+
+def test_ppo_beats_random_policy_on_ant():
+    """~40 epochs of 1024 frames on ant under the human reward (about 30-60 s here).
+
+    Measured when written: deterministic evaluation over 200 steps x 32 copies gives about
+    -0.01 m/s before training and about 0.2 m/s after (seed 0).
+    """
+    cfg = PPOConfig(horizon=32, minibatch_size=256)
+    tr = _trainer(seed=0, cfg=cfg, n=32)
+    before = tr.evaluate(200)
+    tr.learn(40)
+    after = tr.evaluate(200)
+    assert after > before + 0.08, (before, after)

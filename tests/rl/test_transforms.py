@@ -1,0 +1,78 @@
+"""Observation normalisation, return normalisation and the reward slot."""
+
+import pytest
+import torch
+
+from roska.envs import make_task
+from roska.reward.builtin import builtin_reward
+from roska.rl.env import make_env, obs_norm_transform, reward_transform
+from roska.rl.transforms import NonFiniteRewardError, ReturnNormalizer, RunningObsNorm
+
+
+def test_running_obs_norm_matches_batch_statistics():
+    norm = RunningObsNorm(2)
+    x = torch.tensor([[1.0, 10.0], [3.0, 10.0], [5.0, 40.0], [7.0, 20.0]])
+    norm.update(x[:1])
+    norm.update(x[1:3])
+    norm.update(x[3:])
+    assert norm.count.item() == 4
+    assert torch.allclose(norm.loc, torch.tensor([4.0, 20.0], dtype=torch.float64))
+    # population variance: [5, 150]
+    assert torch.allclose(norm.var, torch.tensor([5.0, 150.0], dtype=torch.float64))
+    y = norm.normalize(torch.tensor([[4.0 + 5**0.5, 20.0]]))
+    assert y.tolist()[0] == pytest.approx([1.0, 0.0], abs=1e-6)
+    assert norm.normalize(torch.tensor([[1e6, 0.0]]))[0, 0].item() == 5.0  # clipped
+
+
+def test_return_normalizer_by_hand():
+    rn = ReturnNormalizer(num_envs=1, gamma=0.5)
+    r = torch.tensor([[1.0, 1.0, 1.0]])
+    done = torch.tensor([[False, True, False]])
+    out = rn(r, done)
+    # running returns: 1, 1.5 (episode ends), 1 -> mean 7/6, population var 1/18
+    assert rn.var.item() == pytest.approx(1.0 / 18.0)
+    assert out[0, 0].item() == pytest.approx(1.0 / (1.0 / 18.0) ** 0.5, rel=1e-6)
+    assert rn.ret.item() == pytest.approx(1.0)
+
+
+def test_obs_norm_updates_while_collecting_and_freezes():
+    task = make_task("ant", num_envs=4)
+    env = make_env(task, builtin_reward("human", task))
+    norm = obs_norm_transform(env)
+    env.rollout(3, break_when_any_done=False)
+    assert norm.count.item() == 12
+    norm.frozen = True
+    env.rollout(3, break_when_any_done=False)
+    assert norm.count.item() == 12
+
+
+def test_reward_slot_swaps_and_writes_terms():
+    task = make_task("ant", num_envs=4)
+    env = make_env(task, builtin_reward("human", task))
+    td = env.rollout(2, break_when_any_done=False)
+    assert "progress_reward" in td["next", "reward_terms"].keys()
+    reward_transform(env).set_reward(builtin_reward("sparse", task))
+    td = env.rollout(2, break_when_any_done=False)
+    assert list(td["next", "reward_terms"].keys()) == ["task_score"]
+    assert torch.equal(td["next", "reward"], td["next", "task_score"])
+
+
+class _NaNAfter:
+    name = "nan_after_two"
+
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, state):
+        self.calls += 1
+        x = torch.ones_like(state["task_score"])
+        if self.calls > 3:  # the probe call, then 2 fine steps
+            x = x * float("nan")
+        return x, {"bad_term": x}
+
+
+def test_non_finite_reward_raises_naming_it():
+    task = make_task("ant", num_envs=2)
+    env = make_env(task, _NaNAfter())
+    with pytest.raises(NonFiniteRewardError, match="nan_after_two.*bad_term"):
+        env.rollout(5, break_when_any_done=False)
