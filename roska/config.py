@@ -58,7 +58,7 @@ class PPOConfig:
     init_log_std: float = 0.0
     obs_norm: bool = True
     normalize_reward: bool = True
-    update_threads: int = 1
+    update_threads: int = 0
 
     def validate(self) -> None:
         _check(self.horizon >= 1, "ppo.horizon", f"must be >= 1, got {self.horizon}")
@@ -127,7 +127,13 @@ class MethodConfig:
 
 @dataclass
 class LLMConfig:
-    """The reward designer: ``offline`` (embedded, deterministic) or a litellm model string."""
+    """The reward designer: ``offline`` (embedded, deterministic) or a litellm model string.
+
+    ``cache`` records every litellm response under ``cache_dir`` (default: the run directory's
+    ``llm_cache/``); ``replay`` answers from that cache only (no API call, no key; a request
+    never recorded is an error). ``max_tokens`` caps each completion (``None``: the provider's
+    default).
+    """
 
     provider: str = "offline"
     model: str = "offline"
@@ -137,6 +143,9 @@ class LLMConfig:
     api_key_env: str | None = None
     api_base: str | None = None
     cache_dir: str | None = None
+    cache: bool = True
+    replay: bool = False
+    max_tokens: int | None = None
 
 
 @dataclass

@@ -16,4 +16,6 @@ activation: elu
 init_log_std: 0.0
 obs_norm: true
 normalize_reward: true
-update_threads: 1
+# torch threads for the PPO update (0: torch's default, all cores). Collection always runs torch
+# on one thread while mujoco.batch steps on mujoco_threads. Use 1 when several jobs share a machine.
+update_threads: 0

@@ -215,8 +215,14 @@ class BatchedTask:
             self._compute(torch.from_numpy(idx))
         return self._observation()
 
-    def step(self, actions: torch.Tensor) -> StepOutput:
-        """Advance every copy by one env step (``frame_skip`` substeps) under ``actions [N, A]``."""
+    def step(self, actions: torch.Tensor, human_reward: bool = True) -> StepOutput:
+        """Advance every copy by one env step (``frame_skip`` substeps) under ``actions [N, A]``.
+
+        Args:
+            actions: ``[N, A]`` in ``[-1, 1]`` (clipped; NaN becomes 0).
+            human_reward: compute the human reward (the torchrl face skips it: its reward
+                transform computes whichever reward is trained on).
+        """
         if actions.shape != (self.num_envs, self.action_dim):
             raise ValueError(
                 f"{self.name}: actions must have shape {(self.num_envs, self.action_dim)}, "
@@ -240,16 +246,21 @@ class BatchedTask:
             self._reset_state(bad, [self._rngs[i] for i in bad])
             self.batch.forward(bad)
         self._compute(None)
-        total, terms = self.human_reward()
         terminated = self._terminated() | unstable
+        if human_reward:
+            total, terms = self.human_reward()
+            total = torch.where(unstable, torch.zeros_like(total), total)
+        else:
+            total, terms = torch.zeros(self.num_envs), {}
         truncated = (self.progress_buf >= self.max_episode_steps) & ~terminated
-        score = torch.where(unstable, torch.zeros_like(total), self._task_score())
+        score = self._task_score()
+        score = torch.where(unstable, torch.zeros_like(score), score)
         return StepOutput(
             observation=self._observation(),
             task_score=score,
             terminated=terminated,
             truncated=truncated,
-            human_reward=torch.where(unstable, torch.zeros_like(total), total),
+            human_reward=total,
             human_terms=terms,
             unstable=unstable,
         )

@@ -300,23 +300,15 @@ class LocomotionTask(BatchedTask):
         root = torch.cat([qpos[:, 0:3], quat, qvel[:, 0:3], ang_world], dim=-1)
         dof_force = torch.from_numpy(self._qfrc[:, self._dadr]).float()
         sensors = torch.tensor(self._sensordata[:, : 6 * self.num_feet], dtype=torch.float32)
-        if ids is None:
-            self.root_states = root
-            self.dof_pos = qpos[:, self._qadr_t]
-            self.dof_vel = qvel[:, self._dadr_t]
-            self.dof_force = dof_force
-            self.sensor_force_torques = sensors
-        else:
-            self.root_states = self.root_states.clone()
-            self.root_states[ids] = root[ids]
-            self.dof_pos = self.dof_pos.clone()
-            self.dof_pos[ids] = qpos[ids][:, self._qadr_t]
-            self.dof_vel = self.dof_vel.clone()
-            self.dof_vel[ids] = qvel[ids][:, self._dadr_t]
-            self.dof_force = self.dof_force.clone()
-            self.dof_force[ids] = dof_force[ids]
-            self.sensor_force_torques = self.sensor_force_torques.clone()
-            self.sensor_force_torques[ids] = sensors[ids]
+        # Everything is recomputed from the raw MuJoCo arrays (copies not being reset are
+        # unchanged since their last step, so they get the same values); only the potentials and
+        # the actions carry history.
+        self.root_states = root
+        self.dof_pos = qpos[:, self._qadr_t]
+        self.dof_vel = qvel[:, self._dadr_t]
+        self.dof_force = dof_force
+        self.sensor_force_torques = sensors
+        if ids is not None:
             self.actions = self.actions.clone()
             self.actions[ids] = 0.0
         r = self.root_states

@@ -83,7 +83,7 @@ class TaskEnv(EnvBase):
         )
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        out = self.task.step(tensordict.get("action"))
+        out = self.task.step(tensordict.get("action"), human_reward=False)
         score = out.task_score.unsqueeze(-1)
         term = out.terminated.unsqueeze(-1)
         trunc = out.truncated.unsqueeze(-1)
