@@ -117,12 +117,62 @@ class ScaleConfig:
 
 @dataclass
 class MethodConfig:
-    """Which method runs: a baseline (``human``, ``sparse``), ``eureka`` or a ROSKA variant."""
+    """Which method runs: a baseline (``human``, ``sparse``), ``eureka`` or a ROSKA variant.
+
+    Attributes:
+        name: the method.
+        search: policy evolution's alpha search: ``scbo`` (roska), ``uniform`` (roska_u),
+            ``fixed`` (roska_fixed); ignored by the other methods.
+        initial_points: SC-BO's initial alphas (paper: 0, 0.2, ..., 1).
+        bo_evaluations: J, SC-BO's evaluations in all (paper: 12).
+        uniform_points: ROSKA-U's evenly spaced alphas (paper: 11).
+        alpha: roska_fixed's alpha (Table 2: 0, 0.5, 1).
+        score_window: epochs averaged into s(alpha) (0: a quarter of T_BO).
+    """
 
     name: str = "human"
+    search: str = "scbo"
+    initial_points: list[float] = field(default_factory=lambda: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
+    bo_evaluations: int = 12
+    uniform_points: int = 11
+    alpha: float = 0.5
+    score_window: int = 0
 
     def validate(self) -> None:
         _check(self.name in METHODS, "method.name", f"must be one of {METHODS}, got {self.name!r}")
+        _check(
+            self.search in ("scbo", "uniform", "fixed"),
+            "method.search",
+            f"must be scbo, uniform or fixed, got {self.search!r}",
+        )
+        _check(
+            all(0.0 <= a <= 1.0 for a in self.initial_points) and len(self.initial_points) > 0,
+            "method.initial_points",
+            f"must be alphas in [0, 1], got {list(self.initial_points)}",
+        )
+        _check(
+            self.bo_evaluations >= len(self.initial_points),
+            "method.bo_evaluations",
+            f"J={self.bo_evaluations} must be >= the {len(self.initial_points)} initial points",
+        )
+        _check(self.uniform_points >= 2, "method.uniform_points", "must be >= 2")
+        _check(0.0 <= self.alpha <= 1.0, "method.alpha", f"must be in [0, 1], got {self.alpha}")
+        _check(self.score_window >= 0, "method.score_window", "must be >= 0")
+
+    def make_search(self, seed: int):
+        """The alpha search this method uses (:mod:`roska.evolution.search`)."""
+        from roska.evolution.search import make_search
+
+        if self.search == "scbo":
+            return make_search(
+                "scbo",
+                initial_points=tuple(self.initial_points),
+                num_evaluations=self.bo_evaluations,
+                seed=seed,
+            )
+        if self.search == "uniform":
+            return make_search("uniform", num_points=self.uniform_points)
+        return make_search("fixed", alpha=self.alpha)
 
 
 @dataclass
