@@ -89,7 +89,12 @@ class ScaleConfig:
     """Budgets, in epochs (one epoch = ``num_envs x ppo.horizon`` frames + one PPO update).
 
     ``epochs_eureka`` is one from-scratch candidate's budget (Eureka's, and the ``human`` /
-    ``sparse`` baselines'); the other ``epochs_*`` are the co-evolution phases of Algorithm 1.
+    ``sparse`` baselines'); the other ``epochs_*`` are the co-evolution phases of Algorithm 1:
+    ``epochs_init`` (T_init, batch 0 from scratch), ``epochs_best_first`` (the first best's extra
+    training; 0: same as ``epochs_best``), ``epochs_bo`` (T_BO per alpha evaluation),
+    ``epochs_post`` (T_post after the search), ``epochs_best`` (T_best, a batch winner's extra
+    training), ``epochs_uniform`` (ROSKA-U's epochs per alpha). ``rounds`` is N (LLM batches in
+    all, dynamic-population batches included) and ``samples`` is K.
     """
 
     name: str = "small"
@@ -97,6 +102,7 @@ class ScaleConfig:
     epochs_eureka: int = 300
     epochs_init: int = 50
     epochs_best: int = 250
+    epochs_best_first: int = 0
     epochs_bo: int = 20
     epochs_post: int = 30
     epochs_uniform: int = 300
@@ -109,7 +115,8 @@ class ScaleConfig:
         for f in dataclasses.fields(self):
             if f.name.startswith("epochs_"):
                 v = getattr(self, f.name)
-                _check(v >= 1, f"scale.{f.name}", f"must be >= 1, got {v}")
+                low = 0 if f.name in ("epochs_best_first", "epochs_post", "epochs_best") else 1
+                _check(v >= low, f"scale.{f.name}", f"must be >= {low}, got {v}")
         _check(self.rounds >= 1, "scale.rounds", "must be >= 1")
         _check(self.samples >= 1, "scale.samples", "must be >= 1")
         _check(self.eval_steps >= 0, "scale.eval_steps", "must be >= 0")
@@ -199,15 +206,38 @@ class LLMConfig:
 
 
 @dataclass
+class ExecutorConfig:
+    """Where a round's K candidates train: ``inprocess``, ``pool`` (local processes) or ``ray``."""
+
+    kind: str = "inprocess"
+    workers: int = 2
+    address: str | None = None
+
+    def validate(self) -> None:
+        _check(
+            self.kind in ("inprocess", "pool", "ray"),
+            "executor.kind",
+            f"must be inprocess, pool or ray, got {self.kind!r}",
+        )
+        _check(self.workers >= 1, "executor.workers", f"must be >= 1, got {self.workers}")
+
+
+@dataclass
 class Config:
-    """The whole run."""
+    """The whole run.
+
+    ``resume``: a run directory of an interrupted run; its own ``config.yaml`` is used and the
+    run continues there from its last completed candidate.
+    """
 
     task: TaskConfig = field(default_factory=TaskConfig)
     method: MethodConfig = field(default_factory=MethodConfig)
     llm: LLMConfig = field(default_factory=LLMConfig)
     ppo: PPOConfig = field(default_factory=PPOConfig)
     scale: ScaleConfig = field(default_factory=ScaleConfig)
+    executor: ExecutorConfig = field(default_factory=ExecutorConfig)
     seed: int = 0
+    resume: str | None = None
     logger: str = "csv"
     progress: bool = True
     mujoco_threads: int = 2
@@ -216,6 +246,7 @@ class Config:
         self.ppo.validate()
         self.scale.validate()
         self.method.validate()
+        self.executor.validate()
         _check(
             self.logger in ("csv", "tensorboard", "both", "none"),
             "logger",

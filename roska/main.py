@@ -1,30 +1,19 @@
-"""Entry point: ``python -m roska.main task=humanoid method=human scale=small seed=3``."""
+"""Entry point: ``python -m roska.main task=humanoid method=roska scale=small seed=3``.
+
+``python -m roska.main resume=<run dir>`` continues an interrupted run in its own directory.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from roska.config import Config, register_configs, to_dataclass
-from roska.evolution.baselines import RunSummary, train_baseline
-
-
-def make_logger(cfg: Config, run_dir: Path):
-    """torchrl logger(s) writing under ``run_dir`` (``None`` for ``logger=none``)."""
-    from torchrl.record.loggers import CSVLogger, TensorboardLogger
-
-    loggers = []
-    if cfg.logger in ("csv", "both"):
-        loggers.append(CSVLogger(exp_name="logs", log_dir=str(run_dir)))
-    if cfg.logger in ("tensorboard", "both"):
-        loggers.append(TensorboardLogger(exp_name="tb", log_dir=str(run_dir)))
-    if not loggers:
-        return None
-    return loggers[0] if len(loggers) == 1 else _Tee(loggers)
+from roska.config import Config, ConfigError, register_configs, to_dataclass
 
 
 class _Tee:
@@ -38,31 +27,71 @@ class _Tee:
             lg.log_scalar(name, value, step=step)
 
 
-def run(cfg: Config, run_dir: Path) -> RunSummary:
-    """Run ``cfg`` with outputs under ``run_dir``."""
+def make_logger(cfg: Config, run_dir: Path) -> Any:
+    """torchrl logger(s) writing under ``run_dir`` (``None`` for ``logger=none``)."""
+    from torchrl.record.loggers import CSVLogger, TensorboardLogger
+
+    loggers = []
+    if cfg.logger in ("csv", "both"):
+        loggers.append(CSVLogger(exp_name="logs", log_dir=str(run_dir)))
+    if cfg.logger in ("tensorboard", "both"):
+        loggers.append(TensorboardLogger(exp_name="tb", log_dir=str(run_dir)))
+    if not loggers:
+        return None
+    return loggers[0] if len(loggers) == 1 else _Tee(loggers)
+
+
+def run(cfg: Config, run_dir: Path) -> dict[str, Any]:
+    """Run ``cfg`` with outputs under ``run_dir``; returns the summary."""
+    from roska.envs import task_class
+
+    task_class(cfg.task.name)  # an unknown task fails here, before anything runs
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
-    logger = make_logger(cfg, run_dir)
+    s = cfg.scale
     if cfg.method.name in ("human", "sparse"):
-        with tqdm(
-            total=cfg.scale.epochs_eureka, desc=f"{cfg.task.name}/{cfg.method.name}",
-            unit="epoch", disable=not cfg.progress,
-        ) as bar:
-            return train_baseline(cfg, run_dir, logger=logger, progress=bar)
-    raise NotImplementedError(f"method {cfg.method.name!r} is not implemented yet")
+        from roska.evolution.baselines import train_baseline
+
+        with tqdm(total=s.epochs_eureka, desc=f"{cfg.task.name}/{cfg.method.name}",
+                  unit="epoch", disable=not cfg.progress) as bar:
+            return train_baseline(cfg, run_dir, make_logger(cfg, run_dir), bar).to_dict()
+    from roska.evolution.executors import make_executor
+    from roska.evolution.orchestrator import CoEvolution
+
+    executor = make_executor(cfg.executor.kind, cfg.executor.workers, cfg.executor.address)
+    try:
+        with tqdm(total=s.rounds * s.samples, desc=f"{cfg.task.name}/{cfg.method.name}",
+                  unit="cand", disable=not cfg.progress) as bar:
+            return CoEvolution(cfg, run_dir, executor=executor, progress=bar).run()
+    finally:
+        executor.close()
+
+
+def resolve(dcfg: DictConfig) -> tuple[Config, Path]:
+    """The config and run directory: Hydra's, or the resumed run's own."""
+    cfg = to_dataclass(dcfg)
+    if cfg.resume is None:
+        return cfg, Path(HydraConfig.get().runtime.output_dir)
+    run_dir = Path(cfg.resume).expanduser().resolve()
+    saved = run_dir / "config.yaml"
+    if not saved.exists():
+        raise ConfigError(f"resume: {saved} not found (not a roska run directory?)")
+    merged = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.load(saved))
+    old = to_dataclass(merged)
+    old.resume = None
+    return old, run_dir
 
 
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 def main(dcfg: DictConfig) -> float:
-    cfg = to_dataclass(dcfg)
-    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    cfg, run_dir = resolve(dcfg)
     summary = run(cfg, run_dir)
+    tts = summary.get("tts_epochs", summary.get("epochs"))
     print(
-        f"{summary.task} {summary.method} scale={summary.scale} seed={summary.seed}: "
-        f"MTS = {summary.mts:.4f} ({summary.epochs} epochs, {summary.frames} frames, "
-        f"{summary.wall_s:.1f} s) -> {run_dir}"
+        f"{summary['task']} {summary['method']} scale={summary['scale']} seed={summary['seed']}: "
+        f"MTS = {summary['mts']:.4f} (TTS {tts} epochs) -> {run_dir}"
     )
-    return summary.mts
+    return float(summary["mts"])
 
 
 register_configs()

@@ -38,3 +38,46 @@ def hns(mts_method: float, mts_sparse: float, mts_human: float) -> float:
             f"sparse {mts_sparse})"
         )
     return (mts_method - mts_sparse) / denom
+
+
+def planned_tts(
+    method: str,
+    *,
+    rounds: int,
+    samples: int,
+    epochs_eureka: int,
+    epochs_init: int,
+    epochs_best: int,
+    epochs_best_first: int,
+    epochs_bo: int,
+    epochs_post: int,
+    epochs_uniform: int,
+    bo_evaluations: int,
+    uniform_points: int,
+) -> int:
+    """Total training epochs a method plans, as the paper's Appendix computes TTS.
+
+    ``eureka``: N x K x T_eureka. ``roska``: K x T_init + T_best_first, then per later batch
+    K x J x T_BO + K x T_post + T_best. ``roska_fixed``: as roska with J = 1. ``roska_u``:
+    K x T_eureka, then per later batch K x (P x T_U + T_best) (the paper's formula; its text's
+    ratio 2.2 does not follow from it: the formula gives 210000 / 90000 = 2.33). ``human`` and
+    ``sparse``: one candidate's budget, T_eureka.
+    """
+    first_best = epochs_best_first or epochs_best
+    later = rounds - 1
+    if method in ("human", "sparse"):
+        return epochs_eureka
+    if method == "eureka":
+        return rounds * samples * epochs_eureka
+    if method in ("roska", "roska_fixed"):
+        j = bo_evaluations if method == "roska" else 1
+        per = samples * j * epochs_bo + samples * epochs_post + epochs_best
+        return samples * epochs_init + first_best + later * per
+    if method == "roska_u":
+        return samples * epochs_eureka + later * samples * (uniform_points * epochs_uniform + epochs_best)
+    raise ValueError(f"unknown method {method!r}")
+
+
+def tts_ratio(epochs: int, eureka_epochs: int) -> float:
+    """TTS as a fraction of Eureka's (the paper's Table 3 column)."""
+    return epochs / eureka_epochs
