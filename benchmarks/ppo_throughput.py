@@ -61,8 +61,8 @@ def bench_roska(batches: int, update_threads: int, n: int) -> dict:
     total = time.perf_counter() - t0
     # policy inference alone, on the same batch shapes as collection
     obs = data["observation"][:, 0]
-    from torchrl.envs.utils import ExplorationType, set_exploration_type
     from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
 
     with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):
         td = TensorDict({"observation": obs}, batch_size=[n])
@@ -86,7 +86,13 @@ def bench_torchrl(batches: int) -> dict:
     from torch import nn
     from torchrl.collectors import Collector
     from torchrl.envs import DoubleToFloat, GymEnv, TransformedEnv
-    from torchrl.modules import MLP, NormalParamExtractor, ProbabilisticActor, TanhNormal, ValueOperator
+    from torchrl.modules import (
+        MLP,
+        NormalParamExtractor,
+        ProbabilisticActor,
+        TanhNormal,
+        ValueOperator,
+    )
     from torchrl.objectives import ClipPPOLoss
     from torchrl.objectives.value import GAE
 

@@ -1,3 +1,3 @@
-# The embedded, deterministic reward designer (no network)
+# The embedded, deterministic reward designer (no network, no key)
 provider: offline
 model: offline

@@ -108,7 +108,8 @@ class SingleTaskEnv(gymnasium.Env):
         render_mode: ``None`` or ``"rgb_array"``.
         width, height: render size in pixels.
         reward: ``"human"`` or ``"task_score"``.
-        camera: a camera name of the model, or ``None`` for a free camera tracking the root body.
+        camera: a camera name of the model, or ``None``: the task's ``render_camera`` if it
+            names one, else a free camera tracking the root body.
         **task_kwargs: the task's constructor arguments.
     """
 
@@ -131,6 +132,8 @@ class SingleTaskEnv(gymnasium.Env):
         self.task = task_cls(num_envs=1, **task_kwargs)
         self.observation_space, self.action_space = _spaces(self.task)
         self.render_mode = render_mode
+        if camera is None:
+            camera = getattr(self.task, "render_camera", None)
         self.width, self.height, self.camera = width, height, camera
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.task.dt))}
         self._renderer: mujoco.Renderer | None = None

@@ -7,10 +7,26 @@ from typing import Any
 import gymnasium
 
 from roska.envs.base import BatchedTask
+from roska.envs.franka import FrankaCabinetTask
+from roska.envs.hands import AllegroHandTask, ShadowHandTask, ShadowHandUpsideDownTask
 from roska.envs.locomotion import AntTask, HumanoidTask
 
-TASKS: dict[str, type[BatchedTask]] = {"ant": AntTask, "humanoid": HumanoidTask}
-GYM_IDS: dict[str, str] = {"ant": "roska/Ant-v0", "humanoid": "roska/Humanoid-v0"}
+TASKS: dict[str, type[BatchedTask]] = {
+    "ant": AntTask,
+    "humanoid": HumanoidTask,
+    "shadow_hand": ShadowHandTask,
+    "allegro_hand": AllegroHandTask,
+    "shadow_hand_upside_down": ShadowHandUpsideDownTask,
+    "franka_cabinet": FrankaCabinetTask,
+}
+GYM_IDS: dict[str, str] = {
+    "ant": "roska/Ant-v0",
+    "humanoid": "roska/Humanoid-v0",
+    "shadow_hand": "roska/ShadowHand-v0",
+    "allegro_hand": "roska/AllegroHand-v0",
+    "shadow_hand_upside_down": "roska/ShadowHandUpsideDown-v0",
+    "franka_cabinet": "roska/FrankaCabinet-v0",
+}
 
 
 def task_class(name: str) -> type[BatchedTask]:

@@ -111,16 +111,26 @@ def _make_reward(spec: RewardSpec, task: Any, workdir: Path):
 
 
 def run_job(job: TrainJob) -> JobResult:
-    """Run ``job`` (or load its stored result) and return its result."""
+    """Run ``job`` (or load its stored result) and return its result.
+
+    The whole job runs with ``job.torch_threads`` intra-op threads (0: as the process has it):
+    some of torch's CPU kernels round differently with another thread count, so bitwise equal
+    results across executors need the same count (the process pool uses 1).
+    """
     done = load_result(job)
     if done is not None:
         return done
+    from roska.rl.trainer import torch_threads
+
+    with torch_threads(job.torch_threads):
+        return _run_job(job)
+
+
+def _run_job(job: TrainJob) -> JobResult:
     from roska.envs import make_task
     from roska.evolution.policy import evolve_policy, fresh_init_state
     from roska.rl.trainer import PPOTrainer, TrainingFailed
 
-    if job.torch_threads > 0:
-        torch.set_num_threads(job.torch_threads)
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)
 

@@ -143,7 +143,7 @@ class CoEvolution:
             key=key, task=c.task, ppo=c.ppo, num_envs=c.scale.num_envs,
             mujoco_threads=c.mujoco_threads, reward=reward, seed=job_seed(c.seed, key),
             epochs=epochs, out_dir=str(self.run_dir / "jobs" / key), start_state=start,
-            search=search,
+            search=search, torch_threads=c.ppo.update_threads,
         )
 
     def _ask(self, batch: int, attempt: int, best: Best | None, error: Candidate | None) -> list[str]:

@@ -1,0 +1,93 @@
+"""Build the configured reward designer from an :class:`~roska.config.LLMConfig`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from roska.config import LLMConfig
+from roska.llm.base import LLMConfigError, RewardDesigner
+
+#: providers :func:`make_designer` knows
+PROVIDERS = ("offline", "litellm")
+
+
+def cache_dir_for(cfg: LLMConfig, run_dir: str | Path | None) -> Path | None:
+    """Where the response cache lives: ``cfg.cache_dir``, else ``<run_dir>/llm_cache``.
+
+    Args:
+        cfg (LLMConfig): the designer's config.
+        run_dir (str | Path | None): the run directory.
+
+    Returns:
+        Path | None: the directory, or ``None`` (no cache) when neither is set.
+    """
+    if cfg.cache_dir:
+        return Path(cfg.cache_dir)
+    if run_dir is not None:
+        return Path(run_dir) / "llm_cache"
+    return None
+
+
+def make_designer(
+    cfg: LLMConfig, run_dir: str | Path | None = None, seed: int = 0, **client_kwargs: Any
+) -> RewardDesigner:
+    """The reward designer ``cfg`` describes.
+
+    * ``provider: offline`` -> :class:`~roska.llm.offline.OfflineDesigner` (seeded with ``seed``);
+    * ``provider: litellm`` -> :class:`~roska.llm.litellm_client.LiteLLMClient` for
+      ``cfg.model``, wrapped by :class:`~roska.llm.cache.CachedDesigner` when a cache directory
+      is known (see :func:`cache_dir_for`) and ``cfg.cache`` is on. With ``cfg.replay`` the
+      replies come from the cache only: no API call, no key needed, a miss is an error.
+
+    The key check happens here, at start-up: a missing key raises
+    :class:`~roska.llm.base.MissingAPIKeyError` naming the variable.
+
+    Args:
+        cfg (LLMConfig): the designer's config.
+        run_dir (str | Path | None): the run directory (default home of the cache).
+        seed (int): seed of the offline designer.
+        **client_kwargs (Any): extra :class:`LiteLLMClient` arguments (tests: ``mock_response``,
+            ``completion_fn``, ``sleep_fn``).
+
+    Returns:
+        RewardDesigner: the designer.
+
+    Raises:
+        LLMConfigError: unknown provider, or replay without a cache directory.
+        MissingAPIKeyError: the provider's key is not set.
+    """
+    provider = (cfg.provider or "").strip().lower()
+    if provider == "offline":
+        from roska.llm.offline import OfflineDesigner
+
+        return OfflineDesigner(seed=seed)
+    if provider == "litellm":
+        from roska.llm.cache import CachedDesigner, ResponseCache
+
+        directory = cache_dir_for(cfg, run_dir) if (cfg.cache or cfg.replay) else None
+        if cfg.replay:
+            if directory is None:
+                raise LLMConfigError("llm.replay needs llm.cache_dir or a run directory")
+            return CachedDesigner(
+                None, ResponseCache(directory), cfg.model, cfg.temperature, replay=True
+            )
+        from roska.llm.litellm_client import LiteLLMClient
+
+        client = LiteLLMClient(
+            model=cfg.model,
+            temperature=cfg.temperature,
+            timeout_s=cfg.timeout_s,
+            max_retries=cfg.max_retries,
+            api_base=cfg.api_base,
+            api_key_env=cfg.api_key_env,
+            max_tokens=cfg.max_tokens,
+            **client_kwargs,
+        )
+        if directory is None:
+            return client
+        return CachedDesigner(client, ResponseCache(directory))
+    raise LLMConfigError(
+        f"llm.provider: unknown provider {cfg.provider!r}; expected one of {', '.join(PROVIDERS)} "
+        "(any litellm model goes through provider: litellm with its model string)"
+    )

@@ -1,0 +1,647 @@
+"""Compile checked reward code, and dry-run it on a real batch.
+
+Compiling
+---------
+:func:`compile_reward` runs the static checks (:func:`roska.reward.sandbox.check_source`) first,
+then writes the code to a real file ``workdir/<name>.py`` and imports it from there with
+``importlib`` under a unique module name: TorchScript reads a function's source through
+``inspect``, which needs a file. Importing runs the module's top level, which the checks restrict to
+imports, ``def`` statements and constants, so it only binds names. The file differs from the code
+only in that ``@torch.jit.script`` decorator lines are commented out (the compile step applies the
+backend itself; line numbers are kept, so errors point at the LLM's lines). Names from
+:data:`~roska.reward.sandbox.IMPLICIT_NAMES` (``torch``, ``Tuple``...) that the code uses without
+importing are bound in the module before it runs. TorchScript cannot read module-level variables;
+a function that reads a module-level constant is refused before compiling, with the line and the
+fix. The reward function is then compiled by
+:func:`script_function` (``torch.jit.script`` today; the one place to change the backend).
+
+Dry run
+-------
+:func:`dry_run` calls the compiled reward once on a real batch of reward-input state and checks
+the contract: ``(total [N], {term: [N]})``, floating-point dtypes, all finite, inputs left
+unmodified. It is bounded in time. By default (on Linux) the call runs in a **forked child
+process**, which is killed when the time bound passes, so an endless or very slow reward costs
+``timeout_s`` and nothing more; the child also gets an address-space limit (``memory_limit_mb``
+above what the process already maps), so a huge allocation fails there instead of exhausting the
+machine. The child inherits the compiled function and the state, runs with one torch thread and
+sends back only the statistics, so a fork costs milliseconds. Forking a multi-threaded process is
+safe here because the child touches nothing but the TorchScript interpreter and the tensors;
+it is not safe if another thread of the parent is running TorchScript at that moment, so do not
+dry-run from several threads at once.
+
+Where ``fork`` is not available (``isolation="thread"``), the call runs in a daemon thread that is
+joined with the timeout. A Python thread cannot be stopped: after a timeout the call keeps running
+in the background until it returns (forever, for an endless loop), and there is no memory bound.
+The timeout then only guarantees that the caller gets its answer in time.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import faulthandler
+import importlib.machinery
+import importlib.util
+import linecache
+import math
+import os
+import pickle
+import re
+import select
+import signal
+import sys
+import threading
+import time
+import typing
+import uuid
+import warnings
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
+
+import torch
+
+from roska.reward import errors
+from roska.reward.errors import (
+    CompileError,
+    DryRunError,
+    NonFiniteError,
+    RewardError,
+    RewardTimeoutError,
+)
+from roska.reward.sandbox import (
+    check_source,
+    implicit_names,
+    is_script_decorator,
+    module_aliases,
+    parse_source,
+)
+
+if TYPE_CHECKING:
+    from roska.envs.base import FieldSpec
+
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
+_MAX_FEEDBACK = 3000
+
+
+def check_name(name: str) -> None:
+    """Raise ``ValueError`` unless ``name`` is a plain file stem (it names files in a run dir)."""
+    if not _NAME.fullmatch(name):
+        raise ValueError(f"reward name must be a plain file stem ([A-Za-z0-9_.-]), got {name!r}")
+
+
+def script_function(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Compile ``fn`` with the reward backend (TorchScript); the one place to change it."""
+    return torch.jit.script(fn)
+
+
+# -- compiled reward ------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class TermStats:
+    """Mean, minimum and maximum of one reward term over a batch."""
+
+    mean: float
+    min: float
+    max: float
+
+
+@dataclasses.dataclass(frozen=True)
+class DryRunReport:
+    """What a successful dry run measured.
+
+    Attributes:
+        num_envs: batch size ``N`` of the state it ran on.
+        total: statistics of the total reward ``[N]``.
+        terms: statistics of each term ``[N]``, in the order the reward returned them.
+        elapsed_s: seconds the call took (the first call, so it includes TorchScript's
+            profiling run).
+    """
+
+    num_envs: int
+    total: TermStats
+    terms: dict[str, TermStats]
+    elapsed_s: float
+
+    @property
+    def term_names(self) -> list[str]:
+        return list(self.terms)
+
+
+@dataclasses.dataclass
+class CompiledReward:
+    """A compiled reward function; implements :class:`roska.rl.transforms.RewardFunction`.
+
+    Attributes:
+        name: the candidate's name (also the file stem).
+        function_name: the reward function's name in the code.
+        arg_names: its parameters, names of the task's reward-input state, in order.
+        source: the code as given to :func:`compile_reward`.
+        path: the module file it was compiled from.
+        fn: the compiled function, ``fn(*args) -> (total [N], {term: [N]})``.
+        float_args: parameters that are float fields (a 0-d tensor given for one is converted).
+        report: the dry run's measurements, once it has passed.
+    """
+
+    name: str
+    function_name: str
+    arg_names: tuple[str, ...]
+    source: str
+    path: Path
+    fn: Callable[..., Any] = dataclasses.field(repr=False)
+    float_args: frozenset[str] = frozenset()
+    report: DryRunReport | None = None
+
+    def args_from(self, state: Mapping[str, Any]) -> list[Any]:
+        """The reward's arguments picked from a state mapping, in order."""
+        args = []
+        for a in self.arg_names:
+            if a not in state:
+                raise KeyError(f"reward {self.name!r} takes {a!r}, which the state lacks")
+            v = state[a]
+            if a in self.float_args and isinstance(v, torch.Tensor):
+                v = float(v)
+            args.append(v)
+        return args
+
+    def __call__(self, state: Mapping[str, Any]) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """Evaluate on ``{name: tensor [N, ...] or float}`` (extra keys are ignored).
+
+        Returns:
+            ``(total [N], {term: [N]})`` as the compiled function returns them (the dry run
+            checks that it does).
+        """
+        return self.fn(*self.args_from(state))
+
+
+# -- compiling ------------------------------------------------------------------------------------
+class _SourceOnlyLoader(importlib.machinery.SourceFileLoader):
+    """Compiles from the source file every time: no ``__pycache__`` in the run directory, and
+    never a stale ``.pyc`` when a file is rewritten within the same second with the same size."""
+
+    def get_code(self, fullname: str) -> Any:
+        path = self.get_filename(fullname)
+        return self.source_to_code(self.get_data(path), path)
+
+
+def _clean(message: str, path: Path | None, name: str) -> str:
+    """A backend message for the feedback: file paths shortened, bounded length."""
+    text = message.strip()
+    if path is not None:
+        text = text.replace(str(path), f"{name}.py")
+    if len(text) > _MAX_FEEDBACK:
+        text = text[: _MAX_FEEDBACK // 2] + "\n[...]\n" + text[-_MAX_FEEDBACK // 2 :]
+    return text
+
+
+def _first_line_number(text: str) -> int | None:
+    m = re.search(r"line (\d+)", text)
+    return int(m.group(1)) if m else None
+
+
+def prepare_module_source(source: str, tree: ast.Module | None = None) -> str:
+    """``source`` with its ``@torch.jit.script`` decorator lines commented out (same line count)."""
+    tree = tree if tree is not None else parse_source(source)
+    aliases = module_aliases(tree)
+    lines = source.split("\n")
+    for node in ast.walk(tree):
+        if not isinstance(node, ast.FunctionDef):
+            continue
+        for dec in node.decorator_list:
+            if is_script_decorator(dec, aliases):
+                for ln in range(dec.lineno - 1, (dec.end_lineno or dec.lineno)):
+                    indent = lines[ln][: len(lines[ln]) - len(lines[ln].lstrip())]
+                    lines[ln] = f"{indent}# {lines[ln].strip()}  (applied by roska's compile step)"
+    return "\n".join(lines)
+
+
+def _check_global_reads(tree: ast.Module) -> None:
+    """TorchScript cannot read module-level variables: say so before it does, more clearly."""
+    constants: dict[str, ast.stmt] = {}
+    for stmt in tree.body:
+        if isinstance(stmt, ast.Assign | ast.AnnAssign):
+            targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]
+            for t in targets:
+                for n in ast.walk(t):
+                    if isinstance(n, ast.Name):
+                        constants[n.id] = stmt
+    if not constants:
+        return
+    for fn in tree.body:
+        if not isinstance(fn, ast.FunctionDef):
+            continue
+        params = {a.arg for a in [*fn.args.posonlyargs, *fn.args.args, *fn.args.kwonlyargs]}
+        stored = {
+            n.id for n in ast.walk(fn) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)
+        }
+        for n in ast.walk(fn):
+            if (
+                isinstance(n, ast.Name)
+                and isinstance(n.ctx, ast.Load)
+                and n.id in constants
+                and n.id not in params | stored
+            ):
+                value = constants[n.id].value
+                shown = f" ({n.id} = {ast.unparse(value)})" if value is not None else ""
+                raise CompileError(
+                    f"line {n.lineno}: `{fn.name}` reads the module-level variable '{n.id}'; "
+                    "TorchScript cannot read global variables: define it inside the function "
+                    f"instead{shown}.",
+                    line=n.lineno,
+                )
+
+
+def _load_module(path: Path, module_name: str, preset: Mapping[str, Any], name: str) -> ModuleType:
+    loader = _SourceOnlyLoader(module_name, str(path))
+    spec = importlib.util.spec_from_file_location(module_name, path, loader=loader)
+    assert spec is not None
+    module = importlib.util.module_from_spec(spec)
+    module.__dict__.update(preset)
+    sys.modules[module_name] = module
+    try:
+        loader.exec_module(module)
+    except Exception as err:
+        sys.modules.pop(module_name, None)
+        line = None
+        tb = err.__traceback__
+        while tb is not None:
+            if tb.tb_frame.f_code.co_filename == str(path):
+                line = tb.tb_lineno
+            tb = tb.tb_next
+        where = f" at line {line}" if line else ""
+        raise CompileError(
+            f"Importing the code failed{where}: {type(err).__name__}: "
+            f"{_clean(str(err), path, name)}",
+            line=line,
+        ) from None
+    return module
+
+
+_IMPLICIT_OBJECTS: dict[str, Any] = {
+    "torch": torch,
+    "math": math,
+    "Tensor": torch.Tensor,
+    "Tuple": typing.Tuple,  # noqa: UP006 - the names LLMs write
+    "Dict": typing.Dict,  # noqa: UP006
+    "List": typing.List,  # noqa: UP006
+    "Optional": typing.Optional,
+}
+
+
+def compile_reward(
+    source: str,
+    spec: Mapping[str, FieldSpec],
+    workdir: str | os.PathLike[str],
+    name: str,
+    *,
+    function_name: str = "compute_reward",
+) -> CompiledReward:
+    """Check, write, import and compile reward code.
+
+    Args:
+        source: the reward's Python source (as :func:`~roska.reward.extract.extract_code`
+            returns it).
+        spec: the task's :attr:`~roska.envs.base.BatchedTask.reward_state_spec`.
+        workdir: the run directory the module file goes to (created if needed).
+        name: the candidate's name: the file is ``workdir/<name>.py``.
+        function_name: the conventional name of the reward function.
+
+    Returns:
+        The compiled reward (not yet dry-run).
+
+    Raises:
+        RewardSyntaxError, UnsafeCodeError, SignatureError: from the static checks.
+        CompileError: importing the module or compiling the function failed.
+        ValueError: ``name`` is not a plain file stem.
+    """
+    check_name(name)
+    sig = check_source(source, spec, function_name)
+    tree = parse_source(source)
+    _check_global_reads(tree)
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    path = (workdir / f"{name}.py").resolve()
+    path.write_text(prepare_module_source(source, tree), encoding="utf-8")
+    # inspect reads sources through linecache, which may hold an older file of the same name.
+    linecache.cache.pop(str(path), None)
+    module_name = f"roska_reward_{re.sub(r'[^0-9A-Za-z_]', '_', name)}_{uuid.uuid4().hex[:8]}"
+    preset = {n: _IMPLICIT_OBJECTS[n] for n in implicit_names(tree)}
+    module = _load_module(path, module_name, preset, name)
+    try:
+        fn = script_function(getattr(module, sig.function_name))
+    except Exception as err:
+        sys.modules.pop(module_name, None)
+        text = _clean(str(err), path, name)
+        raise CompileError(
+            f"TorchScript could not compile `{sig.function_name}` ({type(err).__name__}): {text}",
+            line=_first_line_number(text),
+        ) from None
+    float_args = frozenset(a for a in sig.arg_names if spec[a].kind == "float")
+    return CompiledReward(name, sig.function_name, sig.arg_names, source, path, fn, float_args)
+
+
+# -- dry run --------------------------------------------------------------------------------------
+def _shape(x: torch.Tensor) -> str:
+    return "[" + ", ".join(str(d) for d in x.shape) + "]"
+
+
+def _describe(x: Any) -> str:
+    if isinstance(x, torch.Tensor):
+        return f"a Tensor of shape {_shape(x)} and dtype {x.dtype}"
+    if isinstance(x, tuple | list):
+        return f"a {type(x).__name__} of {len(x)} values"
+    return f"a {type(x).__name__}"
+
+
+def _check_tensor(what: str, x: Any, n: int) -> None:
+    if not isinstance(x, torch.Tensor):
+        raise DryRunError(f"{what} is {_describe(x)}; it must be a torch.Tensor of shape [{n}].")
+    if tuple(x.shape) != (n,):
+        if x.dim() == 0:
+            hint = (
+                "a scalar: reduce over the feature dimensions only (e.g. .sum(dim=-1)), "
+                "never over the batch, which is dimension 0"
+            )
+        elif x.dim() == 2 and x.shape[0] == n and x.shape[1] == 1:
+            hint = "one value per copy in an extra dimension: squeeze it (e.g. .squeeze(-1))"
+        elif x.dim() >= 1 and x.shape[0] == n:
+            hint = "still per feature: reduce over the feature dimensions (e.g. .sum(dim=-1))"
+        else:
+            hint = f"the batch dimension must come first and hold the {n} env copies"
+        raise DryRunError(
+            f"{what} has shape {_shape(x)}, expected [{n}] (one value per env copy); it is {hint}."
+        )
+    if not x.is_floating_point():
+        raise DryRunError(
+            f"{what} has dtype {x.dtype}; it must be a floating-point tensor "
+            "(convert with .float())."
+        )
+
+
+def _stats(x: torch.Tensor) -> TermStats:
+    x = x.detach().double()
+    return TermStats(float(x.mean()), float(x.min()), float(x.max()))
+
+
+def _non_finite(what: str, x: torch.Tensor) -> str | None:
+    nan, inf = int(torch.isnan(x).sum()), int(torch.isinf(x).sum())
+    if not nan and not inf:
+        return None
+    parts = [f"NaN in {nan}" if nan else "", f"inf in {inf}" if inf else ""]
+    return f"{what}: {' and '.join(p for p in parts if p)} of {x.numel()} copies"
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, torch.Tensor) and isinstance(b, torch.Tensor):
+        if a.shape != b.shape or a.dtype != b.dtype:
+            return False
+        if a.is_floating_point():
+            return bool(((a == b) | (torch.isnan(a) & torch.isnan(b))).all())
+        return torch.equal(a, b)
+    return a == b
+
+
+def evaluate_reward(
+    reward: Callable[[Mapping[str, Any]], Any], state: Mapping[str, Any], num_envs: int
+) -> DryRunReport:
+    """Call ``reward`` once on ``state`` and check its output (no time bound: see :func:`dry_run`).
+
+    Raises:
+        DryRunError: the call raised, or the output has the wrong type, shape or dtype, or the
+            reward modified its inputs.
+        NonFiniteError: the output holds NaN or inf.
+    """
+    name = getattr(reward, "name", "reward")
+    path = getattr(reward, "path", None)
+    work = {k: v.clone() if isinstance(v, torch.Tensor) else v for k, v in state.items()}
+    t0 = time.perf_counter()
+    try:
+        out = reward(work)
+    except Exception as err:
+        text = _clean(str(err), path, name)
+        raise DryRunError(
+            f"The reward raised {type(err).__name__} when called on a batch of {num_envs} env "
+            f"states: {text}",
+            line=_first_line_number(text),
+        ) from None
+    elapsed = time.perf_counter() - t0
+    if not (isinstance(out, tuple) and len(out) == 2):
+        raise DryRunError(
+            f"The reward returned {_describe(out)}; it must return a tuple of two values: "
+            "(total_reward [N], {term_name: term [N]})."
+        )
+    total, terms = out
+    _check_tensor("The total reward (first returned value)", total, num_envs)
+    if not isinstance(terms, dict):
+        raise DryRunError(
+            f"The second returned value is {_describe(terms)}; it must be a dict "
+            "{term_name: tensor [N]} of the reward's components."
+        )
+    for k, v in terms.items():
+        if not isinstance(k, str):
+            raise DryRunError(f"The term names must be strings; found the key {k!r}.")
+        _check_tensor(f"The term '{k}'", v, num_envs)
+    bad = [_non_finite("the total reward", total)]
+    bad += [_non_finite(f"the term '{k}'", v) for k, v in terms.items()]
+    bad = [b for b in bad if b]
+    if bad:
+        raise NonFiniteError(
+            "The reward is not finite on a batch of real env states: "
+            + "; ".join(bad)
+            + ". Guard divisions, logarithms and square roots (e.g. clamp the argument, add a "
+            "small epsilon)."
+        )
+    changed = [
+        k for k in getattr(reward, "arg_names", state.keys()) if not _same(work[k], state[k])
+    ]
+    if changed:
+        raise DryRunError(
+            f"The reward modified its input(s) {', '.join(repr(c) for c in changed)} in place; "
+            "a reward must not write to the environment's state: use out-of-place operations "
+            "(x = x * 2, not x *= 2 or x[:, 0] = ...; clone() before writing)."
+        )
+    return DryRunReport(num_envs, _stats(total), {k: _stats(v) for k, v in terms.items()}, elapsed)
+
+
+def _timeout_error(timeout_s: float, num_envs: int, extra: str = "") -> RewardTimeoutError:
+    return RewardTimeoutError(
+        f"The reward did not return within {timeout_s:g} s on a batch of {num_envs} env states "
+        "(it runs at every env step and should take well under a millisecond): remove long "
+        f"loops and use vectorised tensor operations.{extra}"
+    )
+
+
+def _limit_memory(memory_limit_mb: float) -> None:
+    """Cap the address space at what is mapped now plus ``memory_limit_mb`` (Linux)."""
+    try:
+        import resource
+
+        with open("/proc/self/statm") as f:
+            mapped = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+        limit = mapped + int(memory_limit_mb * 2**20)
+        _, hard = resource.getrlimit(resource.RLIMIT_AS)
+        if hard != resource.RLIM_INFINITY:
+            limit = min(limit, hard)
+        resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+    except (OSError, ValueError, ImportError):
+        pass  # no limit rather than no dry run
+
+
+def _in_child(job: Callable[[], DryRunReport], timeout_s: float, memory_limit_mb: float) -> Any:
+    """Run ``job`` in a forked child; ``("ok", report)`` or ``("error", class, feedback, line)``,
+    or ``None`` on timeout."""
+    r, w = os.pipe()
+    with warnings.catch_warnings():
+        # Python >= 3.12 warns about fork() in a multi-threaded process: see the module docstring.
+        warnings.simplefilter("ignore", DeprecationWarning)
+        pid = os.fork()
+    if pid == 0:  # the child: never returns, never runs the parent's exit handlers
+        code = 0
+        try:
+            os.close(r)
+            # TorchScript optimises at the first calls and warns about what it sees; the parent
+            # gets the verdict, so the child stays quiet.
+            warnings.simplefilter("ignore")
+            faulthandler.disable()  # a crash is reported by the parent, without a dump here
+            torch.set_num_threads(1)
+            _limit_memory(memory_limit_mb)
+            try:
+                result: tuple[Any, ...] = ("ok", job())
+            except RewardError as err:
+                result = ("error", type(err).__name__, err.feedback, err.line)
+            except BaseException as err:  # noqa: BLE001 - reported to the parent
+                result = ("internal", f"{type(err).__name__}: {err}")
+            data = pickle.dumps(result)
+            view = memoryview(data)
+            while view:
+                view = view[os.write(w, view) :]
+        except BaseException:  # noqa: BLE001
+            code = 1
+        finally:
+            os._exit(code)
+    os.close(w)
+    chunks: list[bytes] = []
+    deadline = time.monotonic() + timeout_s
+    timed_out = False
+    try:
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                timed_out = True
+                break
+            ready, _, _ = select.select([r], [], [], remaining)
+            if not ready:
+                continue
+            chunk = os.read(r, 1 << 16)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(r)
+        if timed_out:
+            os.kill(pid, signal.SIGKILL)
+        _, status = os.waitpid(pid, 0)
+    if timed_out:
+        return None
+    if not chunks:
+        if os.WIFSIGNALED(status):
+            sig = signal.Signals(os.WTERMSIG(status)).name
+            return (
+                "error",
+                "DryRunError",
+                f"The reward crashed the process running it ({sig}).",
+                None,
+            )
+        return (
+            "internal",
+            f"the dry-run process exited with status {os.waitstatus_to_exitcode(status)}",
+        )
+    return pickle.loads(b"".join(chunks))
+
+
+def _in_thread(job: Callable[[], DryRunReport], timeout_s: float) -> Any:
+    box: dict[str, Any] = {}
+
+    def target() -> None:
+        try:
+            box["result"] = ("ok", job())
+        except RewardError as err:
+            box["result"] = ("error", type(err).__name__, err.feedback, err.line)
+        except BaseException as err:  # noqa: BLE001
+            box["result"] = ("internal", f"{type(err).__name__}: {err}")
+
+    t = threading.Thread(target=target, name="roska-reward-dry-run", daemon=True)
+    t.start()
+    t.join(timeout_s)
+    return None if t.is_alive() else box["result"]
+
+
+def dry_run(
+    reward: Callable[[Mapping[str, Any]], Any],
+    state: Mapping[str, Any],
+    num_envs: int,
+    timeout_s: float = 10.0,
+    *,
+    isolation: str = "auto",
+    memory_limit_mb: float = 2048.0,
+) -> DryRunReport:
+    """Call ``reward`` once on a real batch, within a time bound, and check its output.
+
+    Args:
+        reward: a compiled reward (or any reward function of a state mapping).
+        state: ``{name: tensor [N, ...] or float}``, e.g. from
+            :func:`roska.reward.pipeline.sample_reward_state` (it is not modified).
+        num_envs: ``N``.
+        timeout_s: the time bound, in seconds.
+        isolation: ``"process"`` (a forked child, killed at the timeout), ``"thread"`` (a
+            daemon thread; a timed-out call keeps running, see the module docstring) or
+            ``"auto"`` (process on Linux, else thread).
+        memory_limit_mb: extra address space the child may map (process isolation only).
+
+    Returns:
+        The term names and the per-term mean/min/max on the batch.
+
+    Raises:
+        DryRunError: the reward raised, returned the wrong type/shape/dtype, modified its
+            inputs, or crashed the child process.
+        NonFiniteError: NaN or inf in the total or a term.
+        RewardTimeoutError: no answer within ``timeout_s``.
+    """
+    if isolation == "auto":
+        isolation = (
+            "process" if sys.platform.startswith("linux") and hasattr(os, "fork") else "thread"
+        )
+    if isolation not in ("process", "thread"):
+        raise ValueError(f"isolation must be 'auto', 'process' or 'thread', got {isolation!r}")
+
+    def job() -> DryRunReport:
+        return evaluate_reward(reward, state, num_envs)
+
+    if isolation == "process":
+        result = _in_child(job, timeout_s, memory_limit_mb)
+        extra = ""
+    else:
+        result = _in_thread(job, timeout_s)
+        extra = " (the call could not be stopped and may still be running)"
+    name = getattr(reward, "name", "reward")
+    if result is None:
+        raise _timeout_error(timeout_s, num_envs, extra)
+    if result[0] == "ok":
+        return result[1]
+    if result[0] == "error":
+        cls = getattr(errors, result[1])
+        raise cls(result[2], line=result[3])
+    raise RuntimeError(f"dry run of reward {name!r} failed inside roska: {result[1]}")
+
+
+__all__ = [
+    "CompiledReward",
+    "DryRunReport",
+    "TermStats",
+    "check_name",
+    "compile_reward",
+    "dry_run",
+    "evaluate_reward",
+    "prepare_module_source",
+    "script_function",
+]

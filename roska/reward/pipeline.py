@@ -1,0 +1,229 @@
+"""From an LLM reply (or a ``.py`` file) to a compiled, dry-run reward.
+
+``reply --extract--> code --static checks--> --compile--> CompiledReward --dry run--> accepted``
+
+Generated code is data: everything is written to the run directory given as ``workdir``, never
+into the package: ``<name>.reply.md``, the reply as received; ``<name>.py``, the code as extracted,
+kept also when it is rejected (the execution-error feedback can quote it), and rewritten as the
+module compiled once it passes the static checks (the same lines, ``@torch.jit.script`` commented
+out). Only code that passed the static checks is ever imported.
+
+Each step raises a :class:`~roska.reward.errors.RewardError` subclass whose ``feedback`` is the
+execution-error feedback for that candidate.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import torch
+
+from roska.reward.compile import CompiledReward, check_name, compile_reward, dry_run
+from roska.reward.extract import extract_code
+
+if TYPE_CHECKING:
+    from roska.envs.base import BatchedTask
+
+
+def _fresh_task(task: BatchedTask | str, num_envs: int, seed: int) -> BatchedTask:
+    from roska.envs import make_task
+
+    if isinstance(task, str):
+        return make_task(task, num_envs=num_envs, seed=seed)
+    # A fresh copy of the task's class (default configuration), so the given task's episodes,
+    # which may be training, are not disturbed.
+    return type(task)(num_envs=num_envs, seed=seed)
+
+
+def sample_reward_state(
+    task: BatchedTask | str,
+    num_envs: int = 16,
+    steps: int = 20,
+    seed: int = 0,
+) -> dict[str, Any]:
+    """A realistic batch of reward-input state: a real env after a few random steps.
+
+    Copies that end their episode are reset on the way, so the batch mixes fresh and running
+    episodes, as training does.
+
+    Args:
+        task: a task name (``"humanoid"``) or a task, whose class is instantiated afresh.
+        num_envs: batch size ``N``.
+        steps: random-action steps before the state is taken.
+        seed: seeds the task and the actions.
+
+    Returns:
+        ``{name: tensor [N, ...] or float}`` for every field of the task's
+        ``reward_state_spec`` (tensors cloned), plus ``task_score [N]`` of the last step, as the
+        reward transform passes it.
+    """
+    env = _fresh_task(task, num_envs, seed)
+    try:
+        return _rollout_state(env, steps, seed)
+    finally:
+        env.close()
+
+
+def _rollout_state(env: BatchedTask, steps: int, seed: int) -> dict[str, Any]:
+    n = env.num_envs
+    env.reset()
+    gen = torch.Generator().manual_seed(seed)
+    score = torch.zeros(n)
+    for _ in range(steps):
+        out = env.step(torch.rand(n, env.action_dim, generator=gen) * 2 - 1)
+        score = out.task_score
+        done = out.terminated | out.truncated
+        if bool(done.any()):
+            env.reset(done)
+    state = {
+        k: v.clone() if isinstance(v, torch.Tensor) else v for k, v in env.reward_state.items()
+    }
+    state["task_score"] = score.clone()
+    return state
+
+
+def _spec_and_state(
+    task: BatchedTask | str, state: Mapping[str, Any] | None, num_envs: int
+) -> tuple[dict[str, Any], Mapping[str, Any], int]:
+    if isinstance(task, str):
+        env = _fresh_task(task, num_envs if state is None else 1, 0)
+        try:
+            spec = env.reward_state_spec
+            if state is None:
+                state = _rollout_state(env, 20, 0)
+        finally:
+            env.close()
+    else:
+        spec = task.reward_state_spec
+        if state is None:
+            state = sample_reward_state(task, num_envs=num_envs)
+    return spec, state, _batch_size(state, spec)
+
+
+def _batch_size(state: Mapping[str, Any], spec: Mapping[str, Any]) -> int:
+    for k, s in spec.items():
+        if s.kind == "tensor" and s.batched and isinstance(state.get(k), torch.Tensor):
+            return int(state[k].shape[0])
+    raise ValueError("the state has no batched tensor field to take the batch size from")
+
+
+def reward_from_source(
+    source: str,
+    task: BatchedTask | str,
+    workdir: str | os.PathLike[str],
+    name: str,
+    *,
+    state: Mapping[str, Any] | None = None,
+    timeout_s: float = 10.0,
+    num_envs: int = 16,
+    function_name: str = "compute_reward",
+) -> CompiledReward:
+    """Static checks, compile and dry run of reward code.
+
+    Args:
+        source: the reward's Python source.
+        task: the task (or its name) the reward is for: its ``reward_state_spec`` gives the
+            valid inputs.
+        workdir: the run directory (``<name>.py`` goes there).
+        name: the candidate's name.
+        state: the batch to dry-run on; sampled with :func:`sample_reward_state` when ``None``
+            (pass one to share it between candidates).
+        timeout_s: the dry run's time bound.
+        num_envs: batch size when the state is sampled here.
+        function_name: the conventional name of the reward function.
+
+    Returns:
+        The compiled reward, with its dry run's :class:`~roska.reward.compile.DryRunReport` in
+        ``report``.
+
+    Raises:
+        RewardError: a subclass naming the step and the cause.
+    """
+    check_name(name)
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    # Kept whatever happens next (the feedback on a rejected candidate quotes it); it is only
+    # imported by compile_reward, after the static checks, which rewrites it as the module.
+    (workdir / f"{name}.py").write_text(source, encoding="utf-8")
+    spec, state, n = _spec_and_state(task, state, num_envs)
+    reward = compile_reward(source, spec, workdir, name, function_name=function_name)
+    reward.report = dry_run(reward, state, n, timeout_s)
+    return reward
+
+
+def reward_from_reply(
+    reply: str,
+    task: BatchedTask | str,
+    workdir: str | os.PathLike[str],
+    name: str,
+    *,
+    state: Mapping[str, Any] | None = None,
+    timeout_s: float = 10.0,
+    num_envs: int = 16,
+    function_name: str = "compute_reward",
+) -> CompiledReward:
+    """Extract, check, compile and dry-run the reward of an LLM reply.
+
+    The reply is saved as ``workdir/<name>.reply.md`` first (also when it is rejected), the
+    compiled code as ``workdir/<name>.py``. Arguments as :func:`reward_from_source`.
+
+    Raises:
+        RewardError: a subclass naming the step and the cause (``NoCodeError`` for a reply
+            without a code block).
+    """
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    (workdir / f"{name}.reply.md").write_text(reply, encoding="utf-8")
+    code = extract_code(reply, function_name)
+    return reward_from_source(
+        code,
+        task,
+        workdir,
+        name,
+        state=state,
+        timeout_s=timeout_s,
+        num_envs=num_envs,
+        function_name=function_name,
+    )
+
+
+def reward_from_file(
+    path: str | os.PathLike[str],
+    task: BatchedTask | str,
+    workdir: str | os.PathLike[str],
+    name: str | None = None,
+    *,
+    state: Mapping[str, Any] | None = None,
+    timeout_s: float = 10.0,
+    num_envs: int = 16,
+    function_name: str = "compute_reward",
+) -> CompiledReward:
+    """Check, compile and dry-run the reward in a ``.py`` file.
+
+    Args:
+        path: the file.
+        name: the candidate's name (default: the file's stem). When ``workdir/<name>.py`` would
+            be ``path`` itself, ``_checked`` is appended, so the file is never overwritten.
+        Others: as :func:`reward_from_source`.
+    """
+    path = Path(path)
+    source = path.read_text(encoding="utf-8")
+    name = name or path.stem
+    if (Path(workdir) / f"{name}.py").resolve() == path.resolve():
+        name = f"{name}_checked"
+    return reward_from_source(
+        source,
+        task,
+        workdir,
+        name,
+        state=state,
+        timeout_s=timeout_s,
+        num_envs=num_envs,
+        function_name=function_name,
+    )
+
+
+__all__ = ["reward_from_file", "reward_from_reply", "reward_from_source", "sample_reward_state"]

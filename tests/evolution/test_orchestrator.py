@@ -1,0 +1,215 @@
+"""The co-evolution loop end to end on ant at smoke size, with the offline and scripted designers."""
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from roska.config import register_configs, to_dataclass
+from roska.evolution.executors import InProcessExecutor, LocalPoolExecutor
+from roska.evolution.orchestrator import CoEvolution
+from roska.llm.base import Reply
+from roska.metrics import planned_tts
+
+CONF = str(Path(__file__).resolve().parents[2] / "conf")
+FAST = [
+    "scale=smoke", "method.initial_points=[0.0,1.0]", "method.bo_evaluations=3",
+    "ppo.update_threads=1", "progress=false",
+]
+
+
+def cfg_for(*overrides):
+    register_configs()
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        return to_dataclass(compose(config_name="config", overrides=list(overrides)))
+
+
+def _tts(cfg):
+    s, m = cfg.scale, cfg.method
+    return planned_tts(
+        m.name, rounds=s.rounds, samples=s.samples, epochs_eureka=s.epochs_eureka,
+        epochs_init=s.epochs_init, epochs_best=s.epochs_best,
+        epochs_best_first=s.epochs_best_first, epochs_bo=s.epochs_bo, epochs_post=s.epochs_post,
+        epochs_uniform=s.epochs_uniform, bo_evaluations=m.bo_evaluations,
+        uniform_points=m.uniform_points,
+    )
+
+
+@pytest.mark.parametrize(
+    "overrides, epochs, ratio",
+    [
+        (["method=eureka"], 90000, 1.0),
+        (["method=roska"], 80300, 0.89),
+        (["+experiment=roska_tts074"], 66800, 0.74),
+        (["+experiment=roska_tts056"], 50400, 0.56),
+        (["method=roska_u"], 210000, 2.33),
+    ],
+)
+def test_paper_scale_tts_matches_the_appendix(overrides, epochs, ratio):
+    cfg = cfg_for("scale=paper", *overrides)
+    assert _tts(cfg) == epochs
+    assert round(epochs / 90000, 2) == ratio
+
+
+def _records(run_dir):
+    return (
+        json.loads((run_dir / "summary.json").read_text()),
+        json.loads((run_dir / "rounds.json").read_text()),
+    )
+
+
+@pytest.fixture(scope="module")
+def roska_run(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("roska")
+    cfg = cfg_for("method=roska", *FAST)
+    summary = CoEvolution(cfg, run_dir).run()
+    return cfg, run_dir, summary
+
+
+def test_roska_smoke_records(roska_run):
+    cfg, run_dir, summary = roska_run
+    s, rounds = _records(run_dir)
+    assert s == json.loads(json.dumps(summary, default=str))
+    assert len(rounds) == cfg.scale.rounds == s["batches"]
+    for e in rounds:
+        assert len(e["candidates"]) == cfg.scale.samples
+    # batch 1 evolved each candidate from theta_best through SC-BO: 3 trials each
+    for c in rounds[1]["candidates"]:
+        if c["status"] == "ok":
+            assert len(c["search"]["trials"]) == 3
+            assert {t["alpha"] for t in c["search"]["trials"]} >= {0.0, 1.0}
+    # the best is replaced only on improvement
+    best = None
+    for e in rounds:
+        if best is None or e["winner_score"] > best:
+            assert e["outcome"] == "new best"
+            best = e["winner_score"]
+        else:
+            assert e["outcome"].startswith("no improvement")
+    assert s["mts"] == pytest.approx(best)
+    assert s["tts_epochs"] == _tts(cfg)  # nothing failed: exact, as planned
+    assert (run_dir / "best" / "policy.pt").exists() and (run_dir / "best" / "reward.py").exists()
+    assert any((run_dir / "rounds" / "b01" / "ask0").glob("*.reply.md"))
+    assert s["llm"]["replies"] == cfg.scale.rounds * cfg.scale.samples
+
+
+def test_eureka_smoke(tmp_path):
+    cfg = cfg_for("method=eureka", *FAST)
+    summary = CoEvolution(cfg, tmp_path).run()
+    s, rounds = _records(tmp_path)
+    assert summary["tts_epochs"] == _tts(cfg) == 2 * 2 * 4
+    for e in rounds:
+        for c in e["candidates"]:
+            assert c["search"] is None and c["epochs"] == cfg.scale.epochs_eureka
+    # the second batch's prompt carries the first batch's winning code
+    req = json.loads((tmp_path / "rounds" / "b01" / "ask0" / "request.json").read_text())
+    winner_code = (tmp_path / "rounds" / "b00" / "ask0" / f"{rounds[0]['winner']}.py").read_text()
+    body = winner_code.split("def compute_reward")[1][:200]
+    assert body in req["messages"][-1]["content"]
+
+
+GOOD = """Here is a reward.
+```python
+import torch
+from typing import Dict, Tuple
+
+def compute_reward(velocity: torch.Tensor, up_proj: torch.Tensor) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    forward = {w} * velocity[:, 0]
+    upright = 0.1 * up_proj
+    return forward + upright, {{"forward": forward, "upright": upright}}
+```
+"""
+BAD = "I cannot write code today."
+
+
+class ScriptedDesigner:
+    """Replies from a script, one list of K texts per request."""
+
+    model = "scripted"
+
+    def __init__(self, script):
+        self.script = list(script)
+        self.requests = []
+
+    def generate(self, request):
+        self.requests.append(request)
+        return [Reply(text=t, model=self.model) for t in self.script.pop(0)]
+
+
+def test_compile_failures_count_toward_k_and_all_failed_batches_are_asked_again(tmp_path):
+    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1")
+    designer = ScriptedDesigner([[BAD, BAD], [BAD, GOOD.format(w=1.0)]])
+    summary = CoEvolution(cfg, tmp_path, designer=designer).run()
+    assert len(designer.requests) == 2
+    # the re-ask carries the execution-error feedback
+    assert "no code" in designer.requests[1].messages[-1]["content"].lower() or (
+        designer.requests[1].context.error_feedback is not None
+    )
+    cands = json.loads((tmp_path / "candidates.json").read_text())
+    assert [c["status"] for c in cands] == ["compile_error"] * 3 + ["ok"]
+    assert summary["failed_candidates"] == 3
+
+
+def test_dynamic_population_keeps_best_until_improvement(tmp_path, monkeypatch):
+    """A designer whose second batch never beats the first: theta_best is kept, DP asks again."""
+    import roska.evolution.orchestrator as orch
+
+    cfg = cfg_for("method=roska", *FAST, "scale.rounds=3")
+    designer = ScriptedDesigner(
+        [[GOOD.format(w=1.0)] * 2, [GOOD.format(w=0.5)] * 2, [GOOD.format(w=2.0)] * 2]
+    )
+    # scripted scores: batch 0 winner 1.0, batch 1 winner 0.5 (no improvement), batch 2 2.0
+    scores = {0: 1.0, 1: 0.5, 2: 2.0}
+    real_extend = orch.CoEvolution._extend
+
+    def fake_extend(self, key, winner, result, epochs):
+        best = real_extend(self, key, winner, result, epochs)
+        return dataclasses.replace(best, score=scores[winner.batch])
+
+    monkeypatch.setattr(orch.CoEvolution, "_extend", fake_extend)
+    CoEvolution(cfg, tmp_path, designer=designer).run()
+    _, rounds = _records(tmp_path)
+    assert [e["outcome"].split(":")[0] for e in rounds] == ["new best", "no improvement", "new best"]
+    assert [e["dp_round"] for e in rounds] == [0, 0, 0]
+    # batch 2 was asked with theta_best's (batch 0's) code, not batch 1's
+    assert "1.0 * velocity" in designer.requests[2].messages[-1]["content"]
+    assert "0.5 * velocity" not in designer.requests[2].messages[-1]["content"]
+
+
+class KilledAfter(InProcessExecutor):
+    def __init__(self, n):
+        self.left = n
+
+    def map(self, jobs):
+        out = []
+        for j in jobs:
+            if self.left == 0:
+                raise KeyboardInterrupt("killed")
+            self.left -= 1
+            out.append(super().map([j])[0])
+        return out
+
+
+def _comparable(summary):
+    return {k: v for k, v in summary.items() if k not in ("wall_s", "best_reward", "best_checkpoint", "best_history")}
+
+
+def test_resume_after_kill_gives_the_same_summary(tmp_path, roska_run):
+    cfg, _, uninterrupted = roska_run
+    with pytest.raises(KeyboardInterrupt):
+        CoEvolution(cfg, tmp_path, executor=KilledAfter(3)).run()
+    assert not (tmp_path / "summary.json").exists()
+    resumed = CoEvolution(cfg, tmp_path).run()
+    assert _comparable(resumed) == _comparable(uninterrupted)
+
+
+def test_process_pool_gives_the_same_results(tmp_path, roska_run):
+    cfg, _, sequential = roska_run
+    ex = LocalPoolExecutor(2)
+    try:
+        pooled = CoEvolution(cfg, tmp_path, executor=ex).run()
+    finally:
+        ex.close()
+    assert _comparable(pooled) == _comparable(sequential)

@@ -1,0 +1,250 @@
+"""Tests of roska.reward.compile: module files, TorchScript, the compiled reward, the dry run."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import pytest
+import torch
+
+from roska.reward.compile import (
+    CompiledReward,
+    compile_reward,
+    dry_run,
+    prepare_module_source,
+    script_function,
+)
+from roska.reward.errors import (
+    CompileError,
+    DryRunError,
+    NonFiniteError,
+    RewardTimeoutError,
+    UnsafeCodeError,
+)
+
+from .conftest import NUM_ENVS
+
+GOOD = """\
+import torch
+from typing import Tuple, Dict
+
+
+def upright(up_proj: torch.Tensor) -> torch.Tensor:
+    return up_proj * 2.0
+
+
+@torch.jit.script
+def compute_reward(up_proj: torch.Tensor, dt: float) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    u = upright(up_proj)
+    c = torch.full_like(up_proj, dt)
+    return u + c, {"upright": u, "dt": c}
+"""
+
+SLOW = """\
+def compute_reward(up_proj: torch.Tensor):
+    t = up_proj
+    for i in range(1000000000):
+        t = t + 1e-9
+    return t, {}
+"""
+
+
+@pytest.fixture(scope="module")
+def good(humanoid_spec, tmp_path_factory):
+    return compile_reward(GOOD, humanoid_spec, tmp_path_factory.mktemp("good"), "good")
+
+
+@pytest.fixture(scope="module")
+def slow(humanoid_spec, tmp_path_factory):
+    return compile_reward(SLOW, humanoid_spec, tmp_path_factory.mktemp("slow"), "slow")
+
+
+def test_compiled_reward_fields(good):
+    assert isinstance(good, CompiledReward)
+    assert good.name == "good" and good.function_name == "compute_reward"
+    assert good.arg_names == ("up_proj", "dt")
+    assert good.float_args == frozenset({"dt"})
+    assert good.source == GOOD
+    assert good.path.name == "good.py" and good.path.is_file()
+    assert isinstance(good.fn, torch.jit.ScriptFunction)
+    assert good.report is None
+
+
+def test_module_file_keeps_lines_and_drops_the_decorator(good):
+    text = good.path.read_text()
+    assert text.count("\n") == GOOD.count("\n")
+    line = text.split("\n")[8]
+    assert line.startswith("# @torch.jit.script") and "roska" in line
+    # No byte-code cache next to generated code.
+    assert not (good.path.parent / "__pycache__").exists()
+
+
+def test_prepare_module_source_aliases():
+    src = "import torch as th\n\n@th.jit.script\ndef f(x):\n    return x\n"
+    assert prepare_module_source(src).split("\n")[2].startswith("# @th.jit.script")
+
+
+def test_call_picks_args_from_state(good, humanoid_state):
+    total, terms = good(humanoid_state)
+    up = humanoid_state["up_proj"]
+    torch.testing.assert_close(terms["upright"], up * 2.0)
+    torch.testing.assert_close(total, up * 2.0 + humanoid_state["dt"])
+    # A 0-d tensor given for a float field is converted.
+    state = dict(humanoid_state, dt=torch.tensor(0.5))
+    torch.testing.assert_close(good(state)[1]["dt"], torch.full_like(up, 0.5))
+    with pytest.raises(KeyError, match="'up_proj'"):
+        good({"dt": 0.1})
+
+
+def test_script_function_is_torchscript():
+    def f(x: torch.Tensor) -> torch.Tensor:
+        return x + 1.0
+
+    assert isinstance(script_function(f), torch.jit.ScriptFunction)
+
+
+def test_checks_run_before_any_file_is_written(humanoid_spec, tmp_path):
+    code = "import os\ndef compute_reward(up_proj):\n    return up_proj, {}\n"
+    with pytest.raises(UnsafeCodeError):
+        compile_reward(code, humanoid_spec, tmp_path / "w", "bad")
+    assert not (tmp_path / "w").exists()
+
+
+def test_recompiling_a_name_uses_the_new_code(humanoid_spec, humanoid_state, tmp_path):
+    # Same file name, same size: neither linecache nor a .pyc may serve the old source.
+    a = compile_reward(
+        "def compute_reward(up_proj):\n    return up_proj * 1.0, {}\n", humanoid_spec, tmp_path, "r"
+    )
+    b = compile_reward(
+        "def compute_reward(up_proj):\n    return up_proj * 3.0, {}\n", humanoid_spec, tmp_path, "r"
+    )
+    up = humanoid_state["up_proj"]
+    torch.testing.assert_close(a(humanoid_state)[0], up)
+    torch.testing.assert_close(b(humanoid_state)[0], up * 3.0)
+
+
+def test_bad_name_is_a_value_error(humanoid_spec, tmp_path):
+    with pytest.raises(ValueError, match="plain file stem"):
+        compile_reward(GOOD, humanoid_spec, tmp_path, "../escape")
+
+
+def test_compile_errors_name_the_line(humanoid_spec, tmp_path):
+    code = "def compute_reward(up_proj):\n    x = up_proj\n    return x.numpy(), {}\n"
+    with pytest.raises(CompileError) as info:
+        compile_reward(code, humanoid_spec, tmp_path, "c")
+    assert info.value.line == 3
+    assert str(tmp_path) not in info.value.feedback  # paths shortened to the file name
+    assert 'File "c.py", line 3' in info.value.feedback
+
+
+def test_import_error_names_the_line(humanoid_spec, tmp_path):
+    # An annotation is evaluated when the module is imported.
+    code = (
+        "import torch\n\ndef helper(x: Foo):\n    return x\n\n"
+        "def compute_reward(up_proj):\n    return up_proj, {}\n"
+    )
+    with pytest.raises(
+        CompileError, match="Importing the code failed at line 3: NameError"
+    ) as info:
+        compile_reward(code, humanoid_spec, tmp_path, "c")
+    assert info.value.line == 3
+
+
+def test_dry_run_report(good, humanoid_state):
+    report = dry_run(good, humanoid_state, NUM_ENVS)
+    assert report.num_envs == NUM_ENVS
+    assert report.term_names == ["upright", "dt"]
+    up = humanoid_state["up_proj"].double() * 2.0
+    s = report.terms["upright"]
+    assert s.mean == pytest.approx(float(up.mean()))
+    assert s.min == pytest.approx(float(up.min())) and s.max == pytest.approx(float(up.max()))
+    assert report.terms["dt"].min == pytest.approx(humanoid_state["dt"])
+    assert 0.0 < report.elapsed_s < 10.0
+
+
+def test_dry_run_leaves_the_state_alone(humanoid_spec, humanoid_state, tmp_path):
+    code = "def compute_reward(up_proj):\n    up_proj.mul_(0.0)\n    return up_proj, {}\n"
+    reward = compile_reward(code, humanoid_spec, tmp_path, "m")
+    before = humanoid_state["up_proj"].clone()
+    for isolation in ("process", "thread"):
+        with pytest.raises(DryRunError, match="'up_proj' in place"):
+            dry_run(reward, humanoid_state, NUM_ENVS, isolation=isolation)
+    assert torch.equal(humanoid_state["up_proj"], before)
+
+
+def test_dry_run_in_a_thread(good, humanoid_spec, humanoid_state, tmp_path):
+    assert dry_run(good, humanoid_state, NUM_ENVS, isolation="thread").term_names == [
+        "upright",
+        "dt",
+    ]
+    code = "def compute_reward(up_proj):\n    r = up_proj / 0.0\n    return r, {}\n"
+    reward = compile_reward(code, humanoid_spec, tmp_path, "inf")
+    with pytest.raises(NonFiniteError, match="inf in 16 of 16"):
+        dry_run(reward, humanoid_state, NUM_ENVS, isolation="thread")
+    with pytest.raises(ValueError, match="isolation"):
+        dry_run(good, humanoid_state, NUM_ENVS, isolation="subinterpreter")
+
+
+def test_process_timeout_kills_the_call(slow, humanoid_state):
+    t0 = time.monotonic()
+    with pytest.raises(RewardTimeoutError, match="within 0.3 s") as info:
+        dry_run(slow, humanoid_state, NUM_ENVS, timeout_s=0.3, isolation="process")
+    assert time.monotonic() - t0 < 5.0
+    assert "may still be running" not in info.value.feedback
+
+
+def test_thread_timeout_says_it_cannot_stop_the_call(humanoid_spec, humanoid_state, tmp_path):
+    # Some tenths of a second of work, so the abandoned thread ends soon.
+    code = (
+        "def compute_reward(up_proj):\n    t = up_proj\n    for i in range(100000):\n"
+        "        t = t + 1e-9\n    return t, {}\n"
+    )
+    reward = compile_reward(code, humanoid_spec, tmp_path, "slowish")
+    with pytest.raises(RewardTimeoutError, match="may still be running"):
+        dry_run(reward, humanoid_state, NUM_ENVS, timeout_s=0.01, isolation="thread")
+    # The abandoned call is still running; let it end before the interpreter does.
+    left = [t for t in threading.enumerate() if t.name == "roska-reward-dry-run"]
+    assert left
+    for t in left:
+        t.join(60)
+
+
+def test_dry_run_of_a_plain_reward_function(humanoid_state):
+    class Plain:
+        name = "plain"
+
+        def __call__(self, state):
+            up = state["up_proj"]
+            return up, {"up": up, "log": torch.log(up - 5.0)}
+
+    with pytest.raises(NonFiniteError, match="the term 'log'"):
+        dry_run(Plain(), humanoid_state, NUM_ENVS)
+
+    class Raises(Plain):
+        def __call__(self, state):
+            raise ValueError("boom")
+
+    with pytest.raises(DryRunError, match="raised ValueError .* boom"):
+        dry_run(Raises(), humanoid_state, NUM_ENVS)
+
+
+def test_a_crash_of_the_child_is_reported(humanoid_state):
+    import os
+    import signal
+
+    class Crashes:
+        name = "crash"
+
+        def __call__(self, state):
+            os.kill(os.getpid(), signal.SIGSEGV)
+
+    with pytest.raises(DryRunError, match="crashed the process running it .SIGSEGV"):
+        dry_run(Crashes(), humanoid_state, NUM_ENVS, isolation="process")
+
+
+def test_wrong_batch_size(good, humanoid_state):
+    with pytest.raises(DryRunError, match=r"shape \[16\], expected \[8\]"):
+        dry_run(good, humanoid_state, 8)
+    assert math.isfinite(dry_run(good, humanoid_state, NUM_ENVS).total.mean)
