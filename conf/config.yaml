@@ -2,7 +2,7 @@
 defaults:
   - roska_schema
   - task: ant
-  - method: human
+  - method: roska
   - llm: offline
   - ppo: default
   - scale: small

@@ -58,7 +58,7 @@ class PPOConfig:
     init_log_std: float = 0.0
     obs_norm: bool = True
     normalize_reward: bool = True
-    update_threads: int = 0
+    update_threads: int = 1
 
     def validate(self) -> None:
         _check(self.horizon >= 1, "ppo.horizon", f"must be >= 1, got {self.horizon}")
@@ -108,7 +108,6 @@ class ScaleConfig:
     epochs_uniform: int = 300
     rounds: int = 5
     samples: int = 6
-    eval_steps: int = 0
 
     def validate(self) -> None:
         _check(self.num_envs >= 1, "scale.num_envs", f"must be >= 1, got {self.num_envs}")
@@ -119,7 +118,6 @@ class ScaleConfig:
                 _check(v >= low, f"scale.{f.name}", f"must be >= {low}, got {v}")
         _check(self.rounds >= 1, "scale.rounds", "must be >= 1")
         _check(self.samples >= 1, "scale.samples", "must be >= 1")
-        _check(self.eval_steps >= 0, "scale.eval_steps", "must be >= 0")
 
 
 @dataclass

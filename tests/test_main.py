@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _run(*overrides, cwd):
-    env = dict(os.environ)
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
     env.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
     return subprocess.run(
         [sys.executable, "-m", "roska.main", *overrides],
@@ -22,6 +22,22 @@ def _run(*overrides, cwd):
         text=True,
         timeout=600,
     )
+
+
+def test_default_main_job_is_roska_and_runs_at_smoke_scale(tmp_path):
+    p = _run(
+        "scale=smoke", "method.initial_points=[0.0,1.0]", "method.bo_evaluations=3",
+        "progress=false", f"hydra.run.dir={tmp_path}", cwd=ROOT,
+    )
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "ant roska scale=smoke" in p.stdout and "MTS = " in p.stdout
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["method"] == "roska" and summary["batches"] == 2
+    assert (tmp_path / "best" / "reward.py").exists()
+    # resume on a finished run loads everything and reports the same result
+    q = _run(f"resume={tmp_path}", "progress=false", f"hydra.run.dir={tmp_path}/again", cwd=ROOT)
+    assert q.returncode == 0, q.stderr[-3000:]
+    assert json.loads((tmp_path / "summary.json").read_text())["mts"] == summary["mts"]
 
 
 @pytest.mark.parametrize("task, method", [("humanoid", "human"), ("ant", "sparse")])
@@ -61,9 +77,12 @@ def test_multirun_sweeps_seeds(tmp_path):
         ("scale.num_envs=0", "scale.num_envs: must be >= 1"),
         ("ppo.gamma=2.0", "ppo.gamma: must be in (0, 1]"),
         ("method.name=foo", "method.name: must be one of"),
+        ("llm=openai", "OPENAI_API_KEY"),
+        ("task.name=antt", "unknown task 'antt'"),
+        ("method.alpha=1.5", "method.alpha: must be in [0, 1]"),
     ],
 )
 def test_bad_config_fails_at_start_up_naming_the_key(tmp_path, override, message):
-    p = _run(override, "scale=smoke", f"hydra.run.dir={tmp_path}", cwd=ROOT)
+    p = _run(override, "scale=smoke", "method=eureka", f"hydra.run.dir={tmp_path}", cwd=ROOT)
     assert p.returncode != 0
     assert message in p.stderr + p.stdout

@@ -17,5 +17,7 @@ init_log_std: 0.0
 obs_norm: true
 normalize_reward: true
 # torch threads for the PPO update (0: torch's default, all cores). Collection always runs torch
-# on one thread while mujoco.batch steps on mujoco_threads. Use 1 when several jobs share a machine.
-update_threads: 0
+# on one thread while mujoco.batch steps on mujoco_threads. 2 makes the update ~1.3x faster on an
+# idle 2-core machine, but when another process holds a core, OpenMP's spinning threads can make
+# it 10-50x slower: 1 is the safe default.
+update_threads: 1

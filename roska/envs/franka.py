@@ -23,18 +23,19 @@ import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import gymnasium_robotics
 import mujoco
 import numpy as np
 import torch
 
 from roska.envs.base import BatchedTask, FieldSpec, actuated_dof_maps
-from roska.envs.hands import add_camera, roska_asset
+from roska.envs.hands import add_camera, robotics_asset, roska_asset
 from roska.envs.torch_utils import quat_rotate, unscale, wxyz_to_xyzw
 
-FRANKA_DIR = os.path.join(
-    os.path.dirname(gymnasium_robotics.__file__), "envs", "assets", "kitchen_franka", "franka_assets"
-)
+
+def franka_dir() -> str:
+    """gymnasium-robotics' Franka assets folder (``kitchen_franka/franka_assets``)."""
+    return robotics_asset("kitchen_franka", "franka_assets")
+
 
 #: The start pose (joints 1-7 in gymnasium-robotics' joint conventions, then the two fingers,
 #: open). Found by inverse kinematics: the grasp frame 0.36 m in front of the top drawer's handle
@@ -76,8 +77,11 @@ FRANKA_SOURCE = '''\
 #   self.actions               # [N, {D}]  this step's actions in [-1, 1] (relative joint targets)
 #   self.progress_buf          # [N]  steps since the episode began, int64
 #   self.dt                    # float  seconds per env step
-# To rotate a vector v [N, 3] given in a frame with orientation q [N, 4] into the world frame:
-# quat_rotate(q, v), e.g. quat_rotate(self.franka_grasp_rot, self.gripper_forward_axis).
+# An axis v [N, 3] of a frame with orientation q [N, 4] points in the world frame along
+# quat_rotate(q, v), e.g. quat_rotate(self.franka_grasp_rot, self.gripper_forward_axis), with
+#   def quat_rotate(q, v):  # q xyzw (define it in the reward code: only torch, math, typing import)
+#       w, u = q[:, 3:4], q[:, 0:3]
+#       return v * (2.0 * w * w - 1.0) + torch.cross(u, v, dim=-1) * w * 2.0 + u * (u * v).sum(-1, keepdim=True) * 2.0
 
 def compute_observations(self):
     dof_pos_scaled = unscale(self.dof_pos, self.dof_limits_lower, self.dof_limits_upper)
@@ -192,21 +196,22 @@ class FrankaCabinetTask(BatchedTask):
 
     # -- model -------------------------------------------------------------------------------
     def build_model(self) -> mujoco.MjModel:
+        fdir = franka_dir()
         for f in ("assets.xml", "actuator.xml", "chain.xml", "basic_scene.xml"):
-            if not os.path.exists(os.path.join(FRANKA_DIR, f)):
-                raise FileNotFoundError(f"{FRANKA_DIR}/{f} not found: install gymnasium-robotics >= 1.4")
+            if not os.path.exists(os.path.join(fdir, f)):
+                raise FileNotFoundError(f"{fdir}/{f} not found: install gymnasium-robotics >= 1.4")
         # gymnasium-robotics' Franka is a set of <mujocoinclude> fragments: include them from
         # their installed location (absolute paths), with the mesh folder made absolute too.
         xml = f"""<mujoco model="roska_franka_cabinet">
-  <include file="{FRANKA_DIR}/basic_scene.xml"/>
-  <include file="{FRANKA_DIR}/assets.xml"/>
-  <include file="{FRANKA_DIR}/actuator.xml"/>
-  <compiler angle="radian" meshdir="{FRANKA_DIR}/meshes" inertiafromgeom="auto"
+  <include file="{fdir}/basic_scene.xml"/>
+  <include file="{fdir}/assets.xml"/>
+  <include file="{fdir}/actuator.xml"/>
+  <compiler angle="radian" meshdir="{fdir}/meshes" inertiafromgeom="auto"
             inertiagrouprange="3 5"/>
   <option timestep="0.002"/>
   <worldbody>
     <body name="franka_base" pos="1 0 0" quat="0 0 0 1">
-      <include file="{FRANKA_DIR}/chain.xml"/>
+      <include file="{fdir}/chain.xml"/>
     </body>
   </worldbody>
 </mujoco>"""

@@ -28,13 +28,13 @@ IsaacGym's relative mode, ``target += dof_speed_scale * dt * action``.
 
 from __future__ import annotations
 
+import importlib.util
 import itertools
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
-import gymnasium_robotics
 import mujoco
 import numpy as np
 import torch
@@ -62,8 +62,15 @@ def roska_asset(filename: str) -> str:
 
 
 def robotics_asset(*parts: str) -> str:
-    """Path of an asset shipped in the installed ``gymnasium_robotics`` package."""
-    path = os.path.join(os.path.dirname(gymnasium_robotics.__file__), "envs", "assets", *parts)
+    """Path of an asset shipped in the installed ``gymnasium_robotics`` package.
+
+    The package is located without importing it (its import registers dozens of environments
+    and prints a notice about its Adroit tasks).
+    """
+    found = importlib.util.find_spec("gymnasium_robotics")
+    if found is None or not found.submodule_search_locations:
+        raise FileNotFoundError("gymnasium-robotics is not installed (pip install gymnasium-robotics)")
+    path = os.path.join(list(found.submodule_search_locations)[0], "envs", "assets", *parts)
     if not os.path.exists(path):
         raise FileNotFoundError(f"{path} not found: install gymnasium-robotics >= 1.4")
     return path
@@ -128,9 +135,13 @@ HAND_SOURCE = '''\
 # {task}: in-hand reorientation of a {cube} cm cube with a {D}-joint hand ({A} actuated), {N} copies.
 # Quaternions are (x, y, z, w) as in IsaacGym. World frame: z is up{palm}. All positions,
 # orientations and velocities below are in the world frame. One env step lasts self.dt seconds.
-# A new random goal orientation is drawn whenever the cube reaches the current one
-# (rotation distance <= {tol} rad); the episode ends when the cube falls (farther than {fall} m
-# from self.goal_pos) or after {T} steps.
+# A new random goal orientation is drawn whenever the cube reaches the current one (rotation
+# distance {cmp} {tol} rad, a success); the episode ends when the cube falls (farther than {fall} m
+# from self.goal_pos) or after {T} steps. The rotation distance (rad) between the cube and the goal:
+#   quat_diff = quat_mul(self.object_rot, quat_conjugate(self.goal_rot))
+#   rot_dist = 2.0 * torch.asin(torch.clamp(torch.norm(quat_diff[:, 0:3], p=2, dim=-1), max=1.0))
+# with quat_mul(a, b) the Hamilton product of xyzw quaternions and quat_conjugate(q) = (-x, -y, -z, w)
+# (define such helpers in the reward code: a reward may import only torch, math and typing).
 # Attributes a reward function may take as arguments (N = number of copies):
 #   self.object_pose        # [N, 7]  cube position (0:3) and orientation quat xyzw (3:7)
 #   self.object_pos         # [N, 3]  = object_pose[:, 0:3], m
@@ -428,6 +439,7 @@ class HandTask(BatchedTask):
             F=self.F,
             palm=self.palm_words,
             tol=self.success_tolerance,
+            cmp="<" if self.strict_success else "<=",
             fall=self.fall_dist,
             T=self.max_episode_steps,
             tips=", ".join(n.split(":")[-1] for n in self.fingertips),

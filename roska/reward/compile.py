@@ -19,7 +19,7 @@ Dry run
 -------
 :func:`dry_run` calls the compiled reward once on a real batch of reward-input state and checks
 the contract: ``(total [N], {term: [N]})``, floating-point dtypes, all finite, inputs left
-unmodified. It is bounded in time. By default (on Linux) the call runs in a **forked child
+unmodified, and the same on ``N - 1`` copies (a reward must not assume the batch size). It is bounded in time. By default (on Linux) the call runs in a **forked child
 process**, which is killed when the time bound passes, so an endless or very slow reward costs
 ``timeout_s`` and nothing more; the child also gets an address-space limit (``memory_limit_mb``
 above what the process already maps), so a huge allocation fails there instead of exhausting the
@@ -140,6 +140,7 @@ class CompiledReward:
         path: the module file it was compiled from.
         fn: the compiled function, ``fn(*args) -> (total [N], {term: [N]})``.
         float_args: parameters that are float fields (a 0-d tensor given for one is converted).
+        batched_args: parameters that are batched tensors ``[N, ...]``.
         report: the dry run's measurements, once it has passed.
     """
 
@@ -150,6 +151,7 @@ class CompiledReward:
     path: Path
     fn: Callable[..., Any] = dataclasses.field(repr=False)
     float_args: frozenset[str] = frozenset()
+    batched_args: frozenset[str] = frozenset()
     report: DryRunReport | None = None
 
     def args_from(self, state: Mapping[str, Any]) -> list[Any]:
@@ -337,7 +339,10 @@ def compile_reward(
             line=_first_line_number(text),
         ) from None
     float_args = frozenset(a for a in sig.arg_names if spec[a].kind == "float")
-    return CompiledReward(name, sig.function_name, sig.arg_names, source, path, fn, float_args)
+    batched = frozenset(a for a in sig.arg_names if spec[a].kind == "tensor" and spec[a].batched)
+    return CompiledReward(
+        name, sig.function_name, sig.arg_names, source, path, fn, float_args, batched
+    )
 
 
 # -- dry run --------------------------------------------------------------------------------------
@@ -401,37 +406,26 @@ def _same(a: Any, b: Any) -> bool:
     return a == b
 
 
-def evaluate_reward(
-    reward: Callable[[Mapping[str, Any]], Any], state: Mapping[str, Any], num_envs: int
-) -> DryRunReport:
-    """Call ``reward`` once on ``state`` and check its output (no time bound: see :func:`dry_run`).
-
-    Raises:
-        DryRunError: the call raised, or the output has the wrong type, shape or dtype, or the
-            reward modified its inputs.
-        NonFiniteError: the output holds NaN or inf.
-    """
-    name = getattr(reward, "name", "reward")
-    path = getattr(reward, "path", None)
-    work = {k: v.clone() if isinstance(v, torch.Tensor) else v for k, v in state.items()}
-    t0 = time.perf_counter()
+def _call(reward: Callable[[Mapping[str, Any]], Any], state: Mapping[str, Any], what: str) -> Any:
     try:
-        out = reward(work)
+        return reward(state)
     except Exception as err:
-        text = _clean(str(err), path, name)
+        text = _clean(str(err), getattr(reward, "path", None), getattr(reward, "name", "reward"))
         raise DryRunError(
-            f"The reward raised {type(err).__name__} when called on a batch of {num_envs} env "
-            f"states: {text}",
+            f"The reward raised {type(err).__name__} when called on {what}: {text}",
             line=_first_line_number(text),
         ) from None
-    elapsed = time.perf_counter() - t0
+
+
+def _checked_output(out: Any, n: int) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """``out`` if it is ``(total [n], {str: [n]})`` of floating dtypes; else a DryRunError."""
     if not (isinstance(out, tuple) and len(out) == 2):
         raise DryRunError(
             f"The reward returned {_describe(out)}; it must return a tuple of two values: "
             "(total_reward [N], {term_name: term [N]})."
         )
     total, terms = out
-    _check_tensor("The total reward (first returned value)", total, num_envs)
+    _check_tensor("The total reward (first returned value)", total, n)
     if not isinstance(terms, dict):
         raise DryRunError(
             f"The second returned value is {_describe(terms)}; it must be a dict "
@@ -440,7 +434,29 @@ def evaluate_reward(
     for k, v in terms.items():
         if not isinstance(k, str):
             raise DryRunError(f"The term names must be strings; found the key {k!r}.")
-        _check_tensor(f"The term '{k}'", v, num_envs)
+        _check_tensor(f"The term '{k}'", v, n)
+    return total, terms
+
+
+def evaluate_reward(
+    reward: Callable[[Mapping[str, Any]], Any], state: Mapping[str, Any], num_envs: int
+) -> DryRunReport:
+    """Call ``reward`` on ``state`` and check its output (no time bound: see :func:`dry_run`).
+
+    A reward that declares its batched inputs (``batched_args``, as :class:`CompiledReward`
+    does) is called a second time on the first ``N - 1`` copies, so a reward that assumes the
+    batch size (``torch.zeros(16)``) fails here rather than in training, where ``N`` differs.
+
+    Raises:
+        DryRunError: the call raised, or the output has the wrong type, shape or dtype, or the
+            reward modified its inputs, or it does not follow a change of batch size.
+        NonFiniteError: the output holds NaN or inf.
+    """
+    work = {k: v.clone() if isinstance(v, torch.Tensor) else v for k, v in state.items()}
+    t0 = time.perf_counter()
+    out = _call(reward, work, f"a batch of {num_envs} env states")
+    elapsed = time.perf_counter() - t0
+    total, terms = _checked_output(out, num_envs)
     bad = [_non_finite("the total reward", total)]
     bad += [_non_finite(f"the term '{k}'", v) for k, v in terms.items()]
     bad = [b for b in bad if b]
@@ -460,6 +476,22 @@ def evaluate_reward(
             "a reward must not write to the environment's state: use out-of-place operations "
             "(x = x * 2, not x *= 2 or x[:, 0] = ...; clone() before writing)."
         )
+    batched = getattr(reward, "batched_args", None)
+    if batched and num_envs >= 2:
+        m = num_envs - 1
+        sub = {
+            k: v[:m].clone() if k in batched and isinstance(v, torch.Tensor) else v
+            for k, v in state.items()
+        }
+        try:
+            _checked_output(_call(reward, sub, f"a batch of {m} env states"), m)
+        except DryRunError as err:
+            raise DryRunError(
+                f"The reward works on a batch of {num_envs} env states but not on one of {m} "
+                "(training uses another number of copies: never assume the batch size; derive "
+                f"shapes from the inputs, e.g. torch.zeros_like(x) or x.shape[0]): {err.feedback}",
+                line=err.line,
+            ) from None
     return DryRunReport(num_envs, _stats(total), {k: _stats(v) for k, v in terms.items()}, elapsed)
 
 

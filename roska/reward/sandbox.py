@@ -785,6 +785,15 @@ def check_signature(
                 f"parameter '{name}' (line {a.lineno}) is {_describe_field(field)} in the "
                 f"environment: annotate it `{name}: {want}` (found '{ann}')"
             )
+    if not problems and not any(
+        spec[a.arg].kind == "tensor" and spec[a.arg].batched for a in args.args
+    ):
+        per_copy = sorted(k for k, f in spec.items() if f.kind == "tensor" and f.batched)
+        problems.append(
+            f"`{fn.name}` takes no per-copy input, so its reward cannot depend on the env copy "
+            "(nor know how many there are): take at least one batched attribute, e.g. "
+            + ", ".join(per_copy[:6])
+        )
     if problems:
         feedback = (
             f"The signature of `{fn.name}` (line {fn.lineno}) does not match the environment:\n- "

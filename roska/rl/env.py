@@ -60,9 +60,10 @@ class TaskEnv(EnvBase):
         )
 
     def _state_td(self) -> TensorDict:
+        # cloned: a reward that writes into its inputs must not reach the task's buffers
         state = self.task.reward_state
         return TensorDict(
-            {k: state[k] for k in self.batched_state_keys}, batch_size=self.batch_size
+            {k: state[k].clone() for k in self.batched_state_keys}, batch_size=self.batch_size
         )
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:

@@ -27,7 +27,7 @@ from torchrl.objectives.value import GAE
 from roska.config import PPOConfig
 from roska.envs.base import BatchedTask
 from roska.rl.env import make_env, obs_norm_transform, reward_transform
-from roska.rl.transforms import NonFiniteRewardError, ReturnNormalizer, RewardFunction
+from roska.rl.transforms import RewardFailure, ReturnNormalizer, RewardFunction
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
 
@@ -288,8 +288,9 @@ class PPOTrainer:
         """Train ``epochs`` epochs; one :class:`EpochRecord` each.
 
         Raises:
-            TrainingFailed: the reward turned non-finite (the reason names it); the records of
-                the epochs completed before are attached, and the trainer is marked failed.
+            TrainingFailed: the reward raised or turned non-finite (the reason names it and the
+                term); the records of the epochs completed before are attached, and the trainer
+                is marked failed.
         """
         if self.failed:
             raise TrainingFailed(f"trainer already failed: {self.failed}", [])
@@ -298,7 +299,7 @@ class PPOTrainer:
             t0 = time.perf_counter()
             try:
                 data = self.collect()
-            except NonFiniteRewardError as err:
+            except RewardFailure as err:
                 self.failed = str(err)
                 raise TrainingFailed(self.failed, records) from err
             t1 = time.perf_counter()

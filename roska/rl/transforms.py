@@ -27,7 +27,11 @@ class RewardFunction(Protocol):
     ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]: ...
 
 
-class NonFiniteRewardError(RuntimeError):
+class RewardFailure(RuntimeError):
+    """A reward failed during training (raised, or returned something unusable)."""
+
+
+class NonFiniteRewardError(RewardFailure):
     """A reward produced NaN or inf during training; the message says which part and how often."""
 
 
@@ -78,10 +82,15 @@ class RewardTransform(Transform):
         return state
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
-        total, terms = self.reward(self.state_of(next_tensordict))
-        if not bool(torch.isfinite(total).all()):
-            bad = {k: int((~torch.isfinite(v)).sum()) for k, v in terms.items()}
-            bad = {k: v for k, v in bad.items() if v}
+        try:
+            total, terms = self.reward(self.state_of(next_tensordict))
+        except Exception as err:
+            raise RewardFailure(
+                f"reward {self.reward.name!r} raised {type(err).__name__}: {err}"
+            ) from err
+        bad = {k: int((~torch.isfinite(v)).sum()) for k, v in terms.items()}
+        bad = {k: v for k, v in bad.items() if v}
+        if bad or not bool(torch.isfinite(total).all()):
             raise NonFiniteRewardError(
                 f"reward {self.reward.name!r} is non-finite in "
                 f"{int((~torch.isfinite(total)).sum())} of {total.numel()} copies"

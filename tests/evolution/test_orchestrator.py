@@ -213,3 +213,18 @@ def test_process_pool_gives_the_same_results(tmp_path, roska_run):
     finally:
         ex.close()
     assert _comparable(pooled) == _comparable(sequential)
+
+
+@pytest.mark.slow
+def test_ray_executor_gives_the_same_results(tmp_path, roska_run):
+    """On a local Ray instance (``pip install 'ray[default]'``); slow: Ray's start-up."""
+    ray = pytest.importorskip("ray")
+    from roska.evolution.executors import RayExecutor
+
+    cfg, _, sequential = roska_run
+    try:
+        ex = RayExecutor("local", cpus_per_job=1)
+        got = CoEvolution(cfg, tmp_path, executor=ex).run()
+    finally:
+        ray.shutdown()
+    assert _comparable(got) == _comparable(sequential)

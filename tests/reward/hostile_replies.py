@@ -133,6 +133,12 @@ HOSTILE: list[Hostile] = [
         "annotate it `up_proj: torch.Tensor`",
     ),
     Hostile(
+        "no_per_copy_input",
+        simple("return torch.full([16], dt), {}", "dt: float"),
+        SignatureError,
+        "takes no per-copy input",
+    ),
+    Hostile(
         "varargs", simple("return args[0], {}", "*args: torch.Tensor"), SignatureError, "*args"
     ),
     Hostile(
@@ -484,6 +490,12 @@ HOSTILE: list[Hostile] = [
         ),
         DryRunError,
         "must match the size of tensor b (3)",
+    ),
+    Hostile(
+        "assumes_batch_size",
+        simple('bonus = torch.ones(16)\nreturn up_proj + bonus, {"bonus": bonus}'),
+        DryRunError,
+        "works on a batch of 16 env states but not on one of 15",
     ),
     Hostile(
         "modifies_input",

@@ -66,6 +66,7 @@ def test_compiled_reward_fields(good):
     assert good.name == "good" and good.function_name == "compute_reward"
     assert good.arg_names == ("up_proj", "dt")
     assert good.float_args == frozenset({"dt"})
+    assert good.batched_args == frozenset({"up_proj"})
     assert good.source == GOOD
     assert good.path.name == "good.py" and good.path.is_file()
     assert isinstance(good.fn, torch.jit.ScriptFunction)

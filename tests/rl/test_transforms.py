@@ -76,3 +76,56 @@ def test_non_finite_reward_raises_naming_it():
     env = make_env(task, _NaNAfter())
     with pytest.raises(NonFiniteRewardError, match="nan_after_two.*bad_term"):
         env.rollout(5, break_when_any_done=False)
+
+
+def test_non_finite_term_with_finite_total_is_caught():
+    class BadTerm:
+        name = "bad_term_reward"
+
+        def __call__(self, state):
+            x = torch.ones_like(state["task_score"])
+            return x, {"ok": x, "broken": x * float("inf")}
+
+    task = make_task("ant", num_envs=2)
+    env = make_env(task, builtin_reward("human", task))
+    reward_transform(env).set_reward(BadTerm())
+    with pytest.raises(NonFiniteRewardError, match="broken"):
+        env.rollout(2, break_when_any_done=False)
+
+
+def test_reward_that_raises_is_a_reward_failure():
+    from roska.rl.transforms import RewardFailure
+
+    class Raising:
+        name = "raising"
+
+        def __init__(self):
+            self.n = 0
+
+        def __call__(self, state):
+            self.n += 1
+            if self.n > 1:
+                raise RuntimeError("index out of range in reward")
+            x = torch.zeros_like(state["task_score"])
+            return x, {"x": x}
+
+    task = make_task("ant", num_envs=2)
+    env = make_env(task, Raising())
+    with pytest.raises(RewardFailure, match="raising.*index out of range"):
+        env.rollout(2, break_when_any_done=False)
+
+
+def test_reward_cannot_write_into_the_task_state():
+    class Writer:
+        name = "writer"
+
+        def __call__(self, state):
+            state["root_states"].zero_()
+            x = torch.zeros_like(state["task_score"])
+            return x, {"x": x}
+
+    task = make_task("ant", num_envs=2)
+    env = make_env(task, builtin_reward("human", task))
+    reward_transform(env).set_reward(Writer())
+    env.rollout(2, break_when_any_done=False)
+    assert task.root_states[:, 2].abs().sum() > 0  # torso heights intact

@@ -1,0 +1,213 @@
+"""The report's figures, drawn with matplotlib's object API (no pyplot, no global backend).
+
+Each function draws one figure and writes it as a PNG; none returns anything or keeps state.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from roska.report.runs import Curve, finite
+
+#: Colour of each method in every figure (others cycle through the rest of tab10).
+_METHOD_COLORS = {
+    "roska": "tab:red",
+    "eureka": "tab:blue",
+    "roska_u": "tab:green",
+    "roska_fixed": "tab:orange",
+    "human": "tab:gray",
+    "sparse": "tab:brown",
+}
+_SPARE_COLORS = ("tab:purple", "tab:pink", "tab:olive", "tab:cyan")
+#: Marker of each kind of alpha trial.
+_TRIAL_MARKERS = {
+    "initial": ("o", "initial design"),
+    "acquisition": ("^", "acquisition (log-EI)"),
+    "grid": ("v", "acquisition (grid)"),
+    "gap": ("D", "acquisition (gap)"),
+    "uniform": ("s", "uniform"),
+    "fixed": ("P", "fixed"),
+}
+
+
+def method_color(method: str, methods: Sequence[str] = ()) -> str:
+    """The colour of ``method`` (a spare one, by position in ``methods``, for unknown ones)."""
+    if method in _METHOD_COLORS:
+        return _METHOD_COLORS[method]
+    others = [m for m in methods if m not in _METHOD_COLORS]
+    i = others.index(method) if method in others else 0
+    return _SPARE_COLORS[i % len(_SPARE_COLORS)]
+
+
+def _save(fig: Figure, path: Path) -> None:
+    FigureCanvasAgg(fig)
+    fig.savefig(path, dpi=110)
+
+
+def plot_hns(hns: Mapping[str, Mapping[str, Mapping[str, float]]], path: Path) -> None:
+    """Fig. 4: HNS bars per task, one bar per method, one panel per scale.
+
+    Args:
+        hns: ``{scale: {task: {method: HNS}}}`` (tasks and methods in display order; a missing
+            or non-finite HNS leaves a gap).
+        path: the PNG to write.
+    """
+    scales = list(hns)
+    fig = Figure(figsize=(8.0, 3.6 * max(1, len(scales))), layout="constrained")
+    axes = fig.subplots(max(1, len(scales)), 1, squeeze=False)[:, 0]
+    for ax, scale in zip(axes, scales, strict=False):
+        tasks = list(hns[scale])
+        methods: list[str] = []
+        for t in tasks:
+            methods += [m for m in hns[scale][t] if m not in methods]
+        width = 0.8 / max(1, len(methods))
+        for j, m in enumerate(methods):
+            xs = [i - 0.4 + width * (j + 0.5) for i in range(len(tasks))]
+            vals = [hns[scale][t].get(m, math.nan) for t in tasks]
+            bars = ax.bar(xs, [v if finite(v) else 0.0 for v in vals], width,
+                          label=m, color=method_color(m, methods))
+            for b, v in zip(bars, vals, strict=True):
+                if finite(v):
+                    ax.annotate(f"{v:.2f}", (b.get_x() + b.get_width() / 2, v),
+                                ha="center", va="bottom" if v >= 0 else "top", fontsize=7)
+                else:
+                    b.set_visible(False)
+        ax.axhline(1.0, color="k", lw=0.8, ls="--", label="HNS = 1")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xticks(range(len(tasks)), tasks)
+        ax.set_ylabel("HNS")
+        ax.set_title(f"Human normalised score (Eq. 11) from mean MTS, scale={scale}")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    _save(fig, path)
+
+
+def _mean_curve(curves: Sequence[Curve]) -> tuple[list[float], list[float]]:
+    """Mean over ``curves`` of the step functions, where every curve has started and not ended."""
+    started = [c for c in curves if c.x]
+    if len(started) < 2:
+        return [], []
+    lo = max(c.x[0] for c in started)
+    hi = min(c.x[-1] for c in started)
+    grid = sorted({x for c in started for x in c.x if lo <= x <= hi})
+    return grid, [sum(c.value_at(x) for c in started) / len(started) for x in grid]
+
+
+def plot_curves(
+    task: str,
+    curves: Mapping[str, Mapping[str, Sequence[tuple[str, Curve]]]],
+    path: Path,
+) -> None:
+    """Fig. 5: best-so-far task score against cumulative epochs, per method, one panel per scale.
+
+    One thin line per run (seed), its batch ends marked with dots; with several seeds, a thick
+    line for their mean (over the epochs that every seed reached).
+
+    Args:
+        task: the task (for the title).
+        curves: ``{scale: {method: [(run label, curve), ...]}}``.
+        path: the PNG to write.
+    """
+    scales = list(curves)
+    fig = Figure(figsize=(8.0, 3.8 * max(1, len(scales))), layout="constrained")
+    axes = fig.subplots(max(1, len(scales)), 1, squeeze=False)[:, 0]
+    for ax, scale in zip(axes, scales, strict=False):
+        methods = list(curves[scale])
+        for m in methods:
+            color = method_color(m, methods)
+            runs = curves[scale][m]
+            several = len(runs) > 1
+            for i, (_label, c) in enumerate(runs):
+                if not c.x:
+                    continue
+                ax.step([0.0, *c.x], [c.y[0], *c.y], where="post", color=color,
+                        lw=0.9 if several else 1.8, alpha=0.45 if several else 1.0,
+                        label=None if several or i else f"{m} (1 run)")
+                ends = [(e, c.value_at(e)) for e in c.batch_ends]
+                ends = [(e, v) for e, v in ends if finite(v)]
+                if ends:
+                    ax.plot(*zip(*ends, strict=True), "o", color=color, ms=4,
+                            alpha=0.6 if several else 1.0)
+            if several:
+                gx, gy = _mean_curve([c for _, c in runs])
+                if gx:
+                    ax.step(gx, gy, where="post", color=color, lw=2.2,
+                            label=f"{m} (mean of {len(runs)} runs)")
+                else:
+                    ax.plot([], [], color=color, label=f"{m} ({len(runs)} runs)")
+        ax.plot([], [], "o", color="k", ms=4, label="end of a batch")
+        ax.set_xlabel("cumulative training epochs")
+        ax.set_ylabel("best task score so far")
+        ax.set_title(f"{task}: best-so-far score over training, scale={scale}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+    _save(fig, path)
+
+
+def plot_alpha_trials(title: str, candidates: Sequence[Mapping[str, Any]], path: Path) -> None:
+    """Alpha trials of one batch: one panel per candidate with a search.
+
+    Each panel: the observed trials (alpha vs score, marker by kind), the GP posterior mean and
+    a ±2 std band of the latent function when the search recorded one, the best alpha (dashed
+    line, star). Trials whose score is not finite are marked ``x`` on the bottom axis.
+
+    Args:
+        title: the figure title.
+        candidates: ``rounds.json`` candidate entries whose ``search`` is not ``None``.
+        path: the PNG to write.
+    """
+    n = max(1, len(candidates))
+    ncols = min(3, n)
+    nrows = math.ceil(n / ncols)
+    fig = Figure(figsize=(4.2 * ncols, 3.3 * nrows), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
+    for ax in axes[len(candidates):]:
+        ax.set_visible(False)
+    for ax, cand in zip(axes, candidates, strict=False):
+        search = cand.get("search") or {}
+        post = search.get("posterior")
+        if post and post.get("alpha") and post.get("mean") and post.get("std"):
+            a, mu, sd = post["alpha"], post["mean"], post["std"]
+            ax.plot(a, mu, color="tab:blue", lw=1.4, label="GP mean")
+            ax.fill_between(a, [m - 2 * s for m, s in zip(mu, sd, strict=True)],
+                            [m + 2 * s for m, s in zip(mu, sd, strict=True)],
+                            color="tab:blue", alpha=0.18, label="GP mean ± 2 std")
+        trials = search.get("trials") or []
+        kinds = list(dict.fromkeys(str(t.get("kind") or "") for t in trials))
+        for kind in kinds:
+            pts = [t for t in trials if str(t.get("kind") or "") == kind and finite(t.get("score"))]
+            if not pts:
+                continue
+            marker, name = _TRIAL_MARKERS.get(kind, ("o", kind or "trial"))
+            ax.plot([t["alpha"] for t in pts], [t["score"] for t in pts], marker, ls="none",
+                    ms=6, mfc="none" if kind == "initial" else "tab:orange",
+                    mec="k", label=name)
+            if kind not in ("initial", "uniform", "fixed"):
+                for t in pts:
+                    ax.annotate(str(t.get("index", "")), (t["alpha"], t["score"]),
+                                textcoords="offset points", xytext=(4, 3), fontsize=6)
+        bad = [t["alpha"] for t in trials if finite(t.get("alpha")) and not finite(t.get("score"))]
+        if bad:
+            ax.plot(bad, [0.02] * len(bad), "x", color="tab:red", ms=7,
+                    transform=ax.get_xaxis_transform(), label="non-finite score")
+        best_a, best_s = search.get("best_alpha"), search.get("best_score")
+        if finite(best_a):
+            ax.axvline(best_a, color="tab:green", ls="--", lw=1)
+            if finite(best_s):
+                ax.plot([best_a], [best_s], "*", color="tab:green", ms=13, mec="k",
+                        label=f"best alpha {best_a:.3f}")
+        noise = post.get("noise_std") if post else None
+        sub = f"noise std {noise:.3g}" if finite(noise) else ("no GP posterior" if not post else "")
+        ax.set_title(f"{cand.get('name', '?')} ({cand.get('status', '?')})\n{sub}", fontsize=9)
+        ax.set_xlim(-0.03, 1.03)
+        ax.set_xlabel("alpha (share of theta_best)")
+        ax.set_ylabel("trial score s(alpha)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, loc="best")
+    fig.suptitle(title, fontsize=11)
+    _save(fig, path)

@@ -1,0 +1,528 @@
+"""Reading run directories: summaries, rounds, job results, and the best-so-far curve.
+
+Nothing here writes: a run's files are read as they are, and what does not add up (a job whose
+epochs disagree with its records, a TTS that is not the sum of its jobs) is collected as a note
+for the report rather than corrected.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+#: Methods that co-evolve rewards (they write ``rounds.json`` and ``jobs/``).
+COEVOLUTION_METHODS = ("eureka", "roska_u", "roska_fixed", "roska")
+#: Single-policy baselines (they write ``records.jsonl``).
+BASELINE_METHODS = ("sparse", "human")
+#: Row order of the tables (the paper's Table 1 order); other methods follow, sorted.
+METHOD_ORDER = ("sparse", "human", "eureka", "roska_u", "roska_fixed", "roska")
+#: Column order of the tables (the paper's Table 1 order); other tasks follow, sorted.
+TASK_ORDER = (
+    "ant",
+    "humanoid",
+    "shadow_hand",
+    "allegro_hand",
+    "franka_cabinet",
+    "shadow_hand_upside_down",
+)
+#: Files whose presence (without ``summary.json``) marks an unfinished run directory.
+_RUN_MARKERS = ("config.yaml", "rounds.json", "records.jsonl", "candidates.json", ".hydra")
+
+
+def _order(values: Iterable[str], preferred: Sequence[str]) -> list[str]:
+    vals = set(values)
+    return [v for v in preferred if v in vals] + sorted(vals - set(preferred))
+
+
+def order_methods(methods: Iterable[str]) -> list[str]:
+    """``methods`` in the paper's row order (unknown ones last, sorted)."""
+    return _order(methods, METHOD_ORDER)
+
+
+def order_tasks(tasks: Iterable[str]) -> list[str]:
+    """``tasks`` in the paper's column order (unknown ones last, sorted)."""
+    return _order(tasks, TASK_ORDER)
+
+
+def finite(x: Any) -> bool:
+    """Whether ``x`` is a finite number (``None``, NaN, inf and non-numbers are not)."""
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+@dataclasses.dataclass
+class Run:
+    """One finished run directory, as read from disk.
+
+    Attributes:
+        path: the run directory.
+        summary: ``summary.json``.
+        rounds: ``rounds.json`` (co-evolution runs; empty if absent).
+        records: ``records.jsonl`` (baselines; empty if absent).
+        jobs: ``jobs/<key>/result.json`` by key (co-evolution runs).
+        config: the resolved config (``config.yaml``, else ``.hydra/config.yaml``; ``None``
+            if neither is readable).
+        notes: problems found while reading (missing or unreadable files, inconsistencies).
+        label: a short, file-name-safe name, unique within a report (set by :func:`label_runs`).
+    """
+
+    path: Path
+    summary: dict[str, Any]
+    rounds: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    records: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    jobs: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
+    config: dict[str, Any] | None = None
+    notes: list[str] = dataclasses.field(default_factory=list)
+    label: str = ""
+
+    @property
+    def task(self) -> str:
+        """str: the task name."""
+        return str(self.summary.get("task", "?"))
+
+    @property
+    def method(self) -> str:
+        """str: the method name."""
+        return str(self.summary.get("method", "?"))
+
+    @property
+    def scale(self) -> str:
+        """str: the scale name."""
+        return str(self.summary.get("scale", "?"))
+
+    @property
+    def seed(self) -> Any:
+        """The seed (as written)."""
+        return self.summary.get("seed", "?")
+
+    @property
+    def mts(self) -> float:
+        """float: the run's MTS (NaN if missing)."""
+        v = self.summary.get("mts")
+        return float(v) if finite(v) else math.nan
+
+    @property
+    def coevolution(self) -> bool:
+        """bool: whether the run co-evolved rewards (has batches, candidates and jobs)."""
+        return self.method in COEVOLUTION_METHODS or "tts_epochs" in self.summary
+
+    @property
+    def tts_epochs(self) -> float:
+        """float: total training epochs (``tts_epochs``, or a baseline's ``epochs``)."""
+        v = self.summary.get("tts_epochs", self.summary.get("epochs"))
+        return float(v) if finite(v) else math.nan
+
+    @property
+    def tts_frames(self) -> float:
+        """float: total training frames (``tts_frames``, or a baseline's ``frames``)."""
+        v = self.summary.get("tts_frames", self.summary.get("frames"))
+        return float(v) if finite(v) else math.nan
+
+    def resolve(self, path: str | None) -> Path | None:
+        """Where a path recorded by the run is now.
+
+        Runs record absolute paths; a run directory that was moved or copied keeps the old ones.
+        The longest tail of ``path`` that exists under :attr:`path` wins (so a copy reads its own
+        files, not the original's); else ``path`` itself if it exists; else ``None``.
+        """
+        if not path:
+            return None
+        p = Path(path)
+        parts = p.parts[1:] if p.is_absolute() else p.parts
+        for i in range(len(parts)):
+            cand = self.path.joinpath(*parts[i:])
+            if cand.is_file():
+                return cand
+        return p if p.is_file() else None
+
+
+def _read_json(path: Path, notes: list[str], what: str) -> Any:
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        notes.append(f"{what}: `{path.name}` missing")
+    except (OSError, ValueError) as err:
+        notes.append(f"{what}: `{path.name}` unreadable ({type(err).__name__}: {err})")
+    return None
+
+
+def _read_jsonl(path: Path, notes: list[str]) -> list[dict[str, Any]]:
+    out = []
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as err:
+        notes.append(f"`{path.name}` unreadable ({err})")
+        return out
+    for n, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            out.append(json.loads(line))
+        except ValueError:
+            notes.append(f"`{path.name}` line {n} is not JSON (skipped)")
+    return out
+
+
+def _read_config(path: Path, notes: list[str]) -> dict[str, Any] | None:
+    for p in (path / "config.yaml", path / ".hydra" / "config.yaml"):
+        if p.is_file():
+            try:
+                from omegaconf import OmegaConf
+
+                cfg = OmegaConf.to_container(OmegaConf.load(p), resolve=False)
+            except Exception as err:  # a truncated or hand-edited file
+                notes.append(f"`{p.name}` unreadable ({type(err).__name__})")
+                return None
+            return cfg if isinstance(cfg, dict) else None
+    return None
+
+
+def load_run(path: Path) -> Run | None:
+    """Read one run directory; ``None`` if it has no readable ``summary.json``.
+
+    Args:
+        path: a directory holding ``summary.json``.
+
+    Returns:
+        The run with what could be read; :attr:`Run.notes` says what could not.
+    """
+    notes: list[str] = []
+    summary = _read_json(path / "summary.json", notes, "summary")
+    if not isinstance(summary, dict):
+        return None
+    run = Run(path=path, summary=summary, notes=notes, config=_read_config(path, notes))
+    if (path / "records.jsonl").exists():
+        run.records = _read_jsonl(path / "records.jsonl", notes)
+    if run.coevolution:
+        rounds = _read_json(path / "rounds.json", notes, "rounds")
+        run.rounds = rounds if isinstance(rounds, list) else []
+        jobs_dir = path / "jobs"
+        if jobs_dir.is_dir():
+            for d in sorted(jobs_dir.iterdir()):
+                if (d / "result.json").exists():
+                    res = _read_json(d / "result.json", notes, f"job {d.name}")
+                    if isinstance(res, dict):
+                        run.jobs[d.name] = res
+        else:
+            notes.append("no `jobs/` directory")
+    run.notes += check_run(run)
+    return run
+
+
+def find_runs(paths: Iterable[str | Path]) -> tuple[list[Run], list[str]]:
+    """Finished runs under ``paths`` (each a run dir or a folder of them, searched recursively).
+
+    A directory holding ``summary.json`` is a run (its own subfolders are not searched); one that
+    looks like a run (``config.yaml``, ``rounds.json``, ``.hydra``, ...) but has no
+    ``summary.json`` is skipped with a note (a killed or still running run).
+
+    Args:
+        paths: run directories or sweep directories.
+
+    Returns:
+        The runs (ordered by path, each once) and the notes on what was skipped.
+    """
+    runs: dict[Path, Run] = {}
+    skipped: list[str] = []
+    for root in paths:
+        root = Path(root)
+        if not root.is_dir():
+            skipped.append(f"`{root}`: not a directory")
+            continue
+        found = False
+        for dirpath, dirnames, filenames in os.walk(root):
+            d = Path(dirpath)
+            if "summary.json" in filenames:
+                dirnames[:] = []
+                found = True
+                key = d.resolve()
+                if key in runs:
+                    continue
+                run = load_run(d)
+                if run is None:
+                    skipped.append(f"`{d}`: `summary.json` unreadable")
+                else:
+                    runs[key] = run
+            elif any(m in filenames or m in dirnames for m in _RUN_MARKERS):
+                dirnames[:] = []
+                found = True
+                skipped.append(f"`{d}`: no `summary.json` (killed or still running?)")
+            else:
+                dirnames[:] = [x for x in dirnames if not x.startswith(".")]
+        if not found:
+            skipped.append(f"`{root}`: no run directories found")
+    ordered = [runs[k] for k in sorted(runs)]
+    label_runs(ordered)
+    return ordered, skipped
+
+
+def label_runs(runs: Sequence[Run]) -> None:
+    """Give each run a unique, file-name-safe label ``<task>_<method>_<scale>_s<seed>``."""
+    seen: dict[str, int] = {}
+    for run in runs:
+        base = f"{run.task}_{run.method}_{run.scale}_s{run.seed}"
+        base = "".join(ch if ch.isalnum() or ch in "-_." else "-" for ch in base)
+        seen[base] = seen.get(base, 0) + 1
+        run.label = base if seen[base] == 1 else f"{base}_{seen[base]}"
+
+
+#: Config keys that do not change what a run computes (or are expected to differ between seeds).
+_IGNORED_KEYS = ("seed", "resume", "progress", "logger", "executor", "mujoco_threads",
+                 "ppo.update_threads", "llm.cache_dir", "llm.api_key_env", "llm.api_base",
+                 "llm.timeout_s", "llm.max_retries")
+
+
+def _flatten(obj: Any, prefix: str = "") -> dict[str, str]:
+    if isinstance(obj, dict):
+        out: dict[str, str] = {}
+        for k, v in obj.items():
+            out.update(_flatten(v, f"{prefix}{k}."))
+        return out
+    return {prefix[:-1]: json.dumps(obj, sort_keys=True)}
+
+
+def group_differences(runs: Sequence[Run]) -> list[str]:
+    """How runs meant to be seeds of one setting differ (one sentence each).
+
+    Names seeds that occur more than once, runs without a config, and every config key whose
+    value differs (except seeds, resumption, logging, executors and thread counts).
+    """
+    with_cfg = [r for r in runs if r.config is not None]
+    notes = []
+    seeds: dict[str, list[str]] = {}
+    for r in runs:
+        seeds.setdefault(str(r.seed), []).append(r.label)
+    for seed, labels in seeds.items():
+        if len(labels) > 1:
+            notes.append(f"seed {seed} occurs in {len(labels)} runs ({', '.join(labels)})")
+    if 0 < len(with_cfg) < len(runs):
+        missing = ", ".join(r.label for r in runs if r.config is None)
+        notes.append(f"no `config.yaml` in {missing}: its budget cannot be compared")
+    flat = [_flatten(r.config) for r in with_cfg]
+    keys = sorted({k for f in flat for k in f})
+    for k in keys:
+        if any(k == i or k.startswith(i + ".") for i in _IGNORED_KEYS):
+            continue
+        vals = list(dict.fromkeys(f.get(k, "(absent)") for f in flat))
+        if len(vals) > 1:
+            notes.append(f"`{k}` differs: " + " vs ".join(vals))
+    return notes
+
+
+# -- the best-so-far curve ------------------------------------------------------------------------
+@dataclasses.dataclass
+class Curve:
+    """Best-so-far task score against cumulative training epochs of one co-evolution run.
+
+    Attributes:
+        x: cumulative epochs at each scored point (increasing).
+        y: running maximum of the task score at ``x`` (NaN before the first finite score).
+        batch_ends: cumulative epochs at the end of each batch.
+        total_epochs: epochs of all jobs read (compare with the summary's ``tts_epochs``).
+    """
+
+    x: list[float]
+    y: list[float]
+    batch_ends: list[float]
+    total_epochs: float
+
+    def value_at(self, x: float) -> float:
+        """The step function's value at ``x`` (last point at or before ``x``; NaN before)."""
+        val = math.nan
+        for xi, yi in zip(self.x, self.y, strict=True):
+            if xi > x:
+                break
+            val = yi
+        return val
+
+
+def _job_points(job: dict[str, Any], use_scores: bool) -> tuple[list[tuple[int, float]], int]:
+    """(epoch offset within the job, score) points of one job, and the job's epochs.
+
+    A search job's records hold only the best trial's epochs and the post-training ones; the
+    other trials are placed by their ``epochs`` with their (window-mean) score at their last
+    epoch.
+    """
+    records = job.get("records") or []
+    epochs = int(job.get("epochs") or 0)
+    points: list[tuple[int, float]] = []
+    scores = [r.get("task_score") for r in records] if use_scores else []
+    search = job.get("search")
+    x = 0
+    if search and search.get("trials"):
+        trials = search["trials"]
+        n_post = max(0, epochs - int(search.get("total_epochs") or 0))
+        best_recs = scores[: max(0, len(scores) - n_post)] if scores else []
+        best_i = _best_trial(search)
+        for t in trials:
+            te = int(t.get("epochs") or 0)
+            if t.get("index") == best_i and len(best_recs) == te and te > 0:
+                points += [(x + k + 1, s) for k, s in enumerate(best_recs)]
+            elif use_scores:
+                points.append((x + te, t.get("score")))
+            x += te
+        for s in scores[len(scores) - n_post :] if n_post else []:
+            x += 1
+            points.append((x, s))
+    else:
+        for s in scores:
+            x += 1
+            points.append((x, s))
+    return [(px, float(s)) for px, s in points if finite(s)], max(epochs, x)
+
+
+def _best_trial(search: dict[str, Any]) -> Any:
+    """Index of the trial whose alpha is the search's best (first on ties), or ``None``."""
+    best = search.get("best_alpha")
+    for t in search.get("trials") or []:
+        if finite(best) and finite(t.get("alpha")) and abs(t["alpha"] - best) < 1e-12:
+            return t.get("index")
+    return None
+
+
+def execution_order(run: Run) -> list[tuple[int, str, dict[str, Any] | None]]:
+    """``(batch, job key, result or None)`` in the order the run trained them.
+
+    Batch by batch; within a batch the candidates by index (they may have run in parallel),
+    then the winner's extension ``bNN_winner`` if there is one.
+    """
+    out: list[tuple[int, str, dict[str, Any] | None]] = []
+    for entry in sorted(run.rounds, key=lambda e: e.get("batch", 0)):
+        b = int(entry.get("batch", 0))
+        for c in sorted(entry.get("candidates") or [], key=lambda c: c.get("index", 0)):
+            if c.get("job"):
+                out.append((b, c["job"], run.jobs.get(c["job"])))
+        key = f"b{b:02d}_winner"
+        if key in run.jobs:
+            out.append((b, key, run.jobs[key]))
+    return out
+
+
+def best_so_far_curve(run: Run) -> Curve:
+    """The run's Fig. 5 curve: running max of every policy's per-epoch score over epochs.
+
+    x counts the epochs of every job in :func:`execution_order`; y is the running maximum of the
+    task scores of the ``ok`` jobs' epochs (failed jobs take epochs but add no score, as they add
+    none to the MTS). A job whose result is missing takes the candidate's recorded epochs.
+    """
+    cand_epochs = {
+        c.get("job"): int(c.get("epochs") or 0)
+        for e in run.rounds
+        for c in e.get("candidates") or []
+        if c.get("job")
+    }
+    xs: list[float] = []
+    ys: list[float] = []
+    ends: list[float] = []
+    best = math.nan
+    offset = 0
+    last_batch = None
+    for batch, key, job in execution_order(run):
+        if last_batch is not None and batch != last_batch:
+            ends.append(offset)
+        last_batch = batch
+        if job is None:
+            offset += cand_epochs.get(key, 0)
+            continue
+        points, n = _job_points(job, job.get("status") == "ok")
+        for px, s in points:
+            best = s if not math.isfinite(best) else max(best, s)
+            xs.append(offset + px)
+            ys.append(best)
+        offset += n
+    if last_batch is not None:
+        ends.append(offset)
+    return Curve(xs, ys, ends, offset)
+
+
+# -- consistency checks -------------------------------------------------------------------------
+def check_run(run: Run) -> list[str]:
+    """What in a run's records does not add up (each a sentence; empty when all agree)."""
+    notes: list[str] = []
+    s = run.summary
+    if not run.coevolution:
+        if run.records:
+            n = len(run.records)
+            if finite(s.get("epochs")) and n != s["epochs"]:
+                notes.append(
+                    f"`records.jsonl` has {n} records but the summary says {s['epochs']} epochs "
+                    "(records appended by an earlier run in the same directory?)"
+                )
+            epochs = [r.get("epoch") for r in run.records]
+            if epochs != sorted(set(epochs)):
+                notes.append("`records.jsonl` epochs are not strictly increasing (duplicates?)")
+            from roska.metrics import mts
+
+            m = mts(run.records)
+            if math.isfinite(m) and finite(s.get("mts")) and not math.isclose(m, s["mts"]):
+                notes.append(f"summary MTS {s['mts']:.6g} != max task score of records {m:.6g}")
+        elif run.method in BASELINE_METHODS:
+            notes.append("no `records.jsonl`")
+        return notes
+    if not run.rounds:
+        return notes
+    if finite(s.get("batches")) and s["batches"] != len(run.rounds):
+        notes.append(f"summary says {s['batches']} batches, `rounds.json` has {len(run.rounds)}")
+    fpe = s.get("frames_per_epoch")
+    total = 0
+    for entry in run.rounds:
+        for c in entry.get("candidates") or []:
+            key = c.get("job")
+            total += int(c.get("epochs") or 0)
+            if not key:
+                continue
+            job = run.jobs.get(key)
+            if job is None:
+                notes.append(f"job `{key}`: no `result.json`")
+                continue
+            if job.get("epochs") != c.get("epochs"):
+                notes.append(
+                    f"job `{key}`: {job.get('epochs')} epochs, its candidate says {c.get('epochs')}"
+                )
+            notes += _check_job(key, job, fpe)
+    for key, job in run.jobs.items():
+        if key.endswith("_winner"):
+            total += int(job.get("epochs") or 0)
+            notes += _check_job(key, job, fpe)
+    if finite(s.get("tts_epochs")) and total != s["tts_epochs"]:
+        notes.append(
+            f"`tts_epochs` = {s['tts_epochs']} but the jobs' epochs sum to {total}"
+        )
+    curve = best_so_far_curve(run)
+    top = max(curve.y) if curve.y else math.nan
+    if math.isfinite(top) and finite(s.get("mts")) and not math.isclose(top, s["mts"]):
+        notes.append(
+            f"summary MTS {s['mts']:.6g} != best task score over all jobs {top:.6g} "
+            "(a non-winner policy or search trial scored higher than theta_best's lineage)"
+        )
+    return notes
+
+
+def _check_job(key: str, job: dict[str, Any], fpe: Any) -> list[str]:
+    notes = []
+    recs = job.get("records") or []
+    epochs = int(job.get("epochs") or 0)
+    search = job.get("search")
+    if finite(fpe) and finite(job.get("frames")) and job["frames"] != epochs * fpe:
+        notes.append(f"job `{key}`: {job['frames']} frames != {epochs} epochs x {fpe}")
+    if job.get("status") != "ok":
+        return notes
+    if search:
+        n_post = epochs - int(search.get("total_epochs") or 0)
+        best_i = _best_trial(search)
+        te = next(
+            (int(t.get("epochs") or 0) for t in search.get("trials") or []
+             if t.get("index") == best_i),
+            None,
+        )
+        if te is not None and len(recs) != te + n_post:
+            notes.append(
+                f"job `{key}`: {len(recs)} records, expected best trial's {te} + {n_post} post epochs"
+            )
+    elif len(recs) != epochs:
+        notes.append(f"job `{key}`: {len(recs)} records for {epochs} epochs")
+    return notes

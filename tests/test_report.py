@@ -1,0 +1,314 @@
+"""``python -m roska.report``: tables, HNS, curves, alpha plots and reward diffs from run dirs.
+
+Most tests build small synthetic run directories by hand (numbers chosen so every cell is known);
+one runs the report on a real smoke run of ``python -m roska.main``.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from roska.report import best_so_far_curve, build_report, find_runs, load_run
+from roska.report.__main__ import main as report_main
+from roska.report.tables import fmt_mean_std, mean_std
+
+ROOT = Path(__file__).resolve().parents[1]
+FPE = 512
+OLD = "/somewhere/else/run"  # where the synthetic runs "were" when they wrote their paths
+
+
+def _ramp(n, peak):
+    return [peak * (i + 1) / n for i in range(n)]
+
+
+def _records(scores, start=0):
+    return [
+        {"epoch": start + i, "frames": (start + i + 1) * FPE, "task_score": s,
+         "episode_length": float("nan"), "reward": s, "terms": {"a": s}, "losses": {}, "lr": 3e-4,
+         "collect_s": 0.01, "update_s": 0.01, "wall_s": 0.02}
+        for i, s in enumerate(scores)
+    ]
+
+
+def _write(path, obj):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(obj, indent=1))
+
+
+def _baseline(root, method, seed, mts):
+    d = root / f"ant_{method}_smoke_seed{seed}_0"
+    d.mkdir(parents=True)
+    recs = _records(_ramp(4, mts))
+    (d / "records.jsonl").write_text("".join(json.dumps(r) + "\n" for r in recs))
+    _write(d / "summary.json", {
+        "task": "ant", "method": method, "scale": "smoke", "seed": seed, "mts": mts, "epochs": 4,
+        "frames": 4 * FPE, "frames_per_epoch": FPE, "wall_s": 1.5, "best_checkpoint": "policy.pt",
+    })
+    return d
+
+
+class _CoRun:
+    """Writes a co-evolution run directory: candidates, jobs, rounds.json, summary.json."""
+
+    def __init__(self, root, method, seed):
+        self.d = root / f"ant_{method}_smoke_seed{seed}_0"
+        self.method, self.seed = method, seed
+        self.rounds, self.history, self.best = [], [], None
+
+    def code(self, b, k, weight):
+        rel = f"rounds/b{b:02d}/ask0/reward_b{b:02d}_a0_k{k}.py"
+        (self.d / rel).parent.mkdir(parents=True, exist_ok=True)
+        (self.d / rel).write_text(
+            "import torch\n\n\ndef compute_reward(x: torch.Tensor):\n"
+            f"    w = {weight}\n    return w * x, {{'x': x}}\n"
+        )
+        return f"{OLD}/{rel}"
+
+    def job(self, key, records, epochs, search=None, status="ok"):
+        _write(self.d / "jobs" / key / "result.json", {
+            "key": key, "status": status, "reason": "", "records": records, "search": search,
+            "state_path": f"{OLD}/jobs/{key}/state.pt", "epochs": epochs, "frames": epochs * FPE,
+        })
+
+    def batch(self, b, cands, winner_ext=None):
+        """``cands``: (k, weight, records, epochs, search) or (k, weight, error) for failures."""
+        entries = []
+        for c in cands:
+            if len(c) == 3:
+                k, weight, err = c
+                entries.append({"batch": b, "index": k, "name": f"reward_b{b:02d}_a0_k{k}",
+                                "status": "compile_error", "error": err,
+                                "code_path": self.code(b, k, weight), "score": float("nan"),
+                                "epochs": 0, "frames": 0, "search": None, "job": None})
+                continue
+            k, weight, recs, epochs, search = c
+            key = f"b{b:02d}_reward_b{b:02d}_a0_k{k}"
+            self.job(key, recs, epochs, search)
+            entries.append({"batch": b, "index": k, "name": f"reward_b{b:02d}_a0_k{k}",
+                            "status": "ok", "error": "", "code_path": self.code(b, k, weight),
+                            "score": max(r["task_score"] for r in recs), "epochs": epochs,
+                            "frames": epochs * FPE, "search": search, "job": key})
+        ok = [e for e in entries if e["status"] == "ok"]
+        win = max(ok, key=lambda e: e["score"])
+        score = win["score"]
+        if winner_ext is not None:
+            self.job(f"b{b:02d}_winner", winner_ext, len(winner_ext))
+            score = max(score, max(r["task_score"] for r in winner_ext))
+        before = self.best
+        new = before is None or score > before
+        if new:
+            self.best = score
+            self.best_code = win["code_path"]
+        self.rounds.append({
+            "batch": b, "dp_round": 0, "candidates": entries, "winner": win["name"],
+            "winner_score": score, "best_score_before": before,
+            "outcome": "new best" if new else "no improvement: dynamic population asks again",
+            "feedback_from": Path(self.best_code).stem,
+        })
+        self.history.append({"batch": b, "score": self.best, "code": self.best_code})
+
+    def finish(self, tts):
+        cands = [c for e in self.rounds for c in e["candidates"]]
+        _write(self.d / "rounds.json", self.rounds)
+        _write(self.d / "candidates.json", cands)
+        _write(self.d / "summary.json", {
+            "task": "ant", "method": self.method, "scale": "smoke", "seed": self.seed,
+            "mts": self.best, "tts_epochs": tts, "tts_frames": tts * FPE, "frames_per_epoch": FPE,
+            "batches": len(self.rounds), "candidates": len(cands),
+            "failed_candidates": sum(c["status"] != "ok" for c in cands),
+            "best_batch": self.rounds[-1]["batch"], "best_reward": f"{OLD}/best/reward.py",
+            "best_checkpoint": f"{OLD}/best/policy.pt", "best_history": self.history,
+            "llm": {"calls": 2, "replies": 5, "prompt_tokens": 1000, "completion_tokens": 500,
+                    "cost_usd": 0.0123, "cached_replies": 0},
+            "wall_s": 12.0,
+        })
+        return self.d
+
+
+def _eureka(root, seed, mts):
+    """2 batches x 2 candidates x 25 epochs = TTS 100; the best reaches ``mts`` in batch 1."""
+    run = _CoRun(root, "eureka", seed)
+    run.batch(0, [(0, 1.0, _records(_ramp(25, mts / 4)), 25, None),
+                  (1, 1.5, _records(_ramp(25, mts / 2)), 25, None)])
+    run.batch(1, [(0, 2.0, _records(_ramp(25, mts)), 25, None),
+                  (1, 2.5, _records(_ramp(25, mts / 3)), 25, None)])
+    return run.finish(100)
+
+
+def _search(best_score, gp):
+    """3 trials of 5 epochs (alpha 0 and 1 initial, 0.6 chosen); best alpha 0.6."""
+    kinds = ("initial", "initial", "acquisition") if gp else ("uniform",) * 3
+    trials = [
+        {"alpha": a, "score": s, "epochs": 5, "frames": 5 * FPE, "index": i, "kind": kind,
+         "acq_value": -3.0 if kind == "acquisition" else None}
+        for i, (a, s, kind) in enumerate(zip((0.0, 1.0, 0.6), (1.0, 2.0, best_score), kinds, strict=True))
+    ]
+    grid = [i / 10 for i in range(11)]
+    posterior = {"alpha": grid, "mean": [1.0 + 2.0 * a for a in grid], "std": [0.2] * 11,
+                 "noise_std": 0.1} if gp else None
+    return {"best_alpha": 0.6, "best_score": best_score, "total_epochs": 15,
+            "total_frames": 15 * FPE, "trials": trials, "posterior": posterior,
+            "overhead_s": [0.1] if gp else []}
+
+
+def _roska(root, seed, gp=True):
+    """TTS 89 = batch 0 (2 x 10 + winner 9) + batch 1 (2 x (15 search + 5 post) + winner 20)."""
+    run = _CoRun(root, "roska", seed)
+    run.batch(0, [(0, 1.0, _records(_ramp(10, 1.0)), 10, None),
+                  (1, 1.5, _records(_ramp(10, 2.0)), 10, None)],
+              winner_ext=_records(_ramp(9, 3.0), start=10))
+    run.batch(1, [(0, 2.0, _records(_ramp(5, 3.5) + _ramp(5, 4.0)), 20, _search(3.5, gp)),
+                  (1, 2.5, _records(_ramp(5, 3.0) + _ramp(5, 3.2)), 20, _search(3.0, gp)),
+                  (2, 3.0, "SyntaxError: invalid syntax | here\n  line 3")],
+              winner_ext=_records(_ramp(20, 5.0), start=10))
+    return run.finish(89)
+
+
+@pytest.fixture
+def sweep(tmp_path):
+    root = tmp_path / "multirun" / "2026-01-01_00-00-00"
+    for seed, m in enumerate((1.0, 3.0)):
+        _baseline(root, "human", seed, m)
+    for seed in (0, 1):
+        _baseline(root, "sparse", seed, 0.0)
+    _eureka(root, 0, 2.0)
+    _eureka(root, 1, 4.0)
+    _roska(root, 0, gp=True)
+    _roska(root, 1, gp=False)
+    killed = root / "ant_roska_smoke_seed2_0"
+    (killed / ".hydra").mkdir(parents=True)
+    (killed / "config.yaml").write_text("seed: 2\n")
+    return root
+
+
+def _is_png(path):
+    data = path.read_bytes()
+    return len(data) > 2000 and data[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_mean_and_sample_std():
+    assert fmt_mean_std(*mean_std([1.0, 3.0])) == "2.00 ± 1.41 (n=2)"
+    assert fmt_mean_std(*mean_std([0.25])) == "0.25 (n=1)"
+    assert fmt_mean_std(*mean_std([float("nan")])) == "—"
+    assert fmt_mean_std(*mean_std([0.0007, 0.0021]), show_n=False) == "0.0014 ± 0.0010"
+
+
+def test_report_tables_hns_diffs_and_plots(sweep, tmp_path):
+    out = tmp_path / "rep"
+    md_path = build_report([sweep], out)
+    assert md_path == out / "report.md"
+    md = md_path.read_text()
+    # Table 1: mean ± sample std (ddof=1) over seeds
+    assert "| human | 2.00 ± 1.41 (n=2) |" in md
+    assert "| sparse | 0.00 ± 0.00 (n=2) |" in md
+    assert "| eureka | 3.00 ± 1.41 (n=2) |" in md
+    assert "| roska | 5.00 ± 0.00 (n=2) |" in md
+    assert "### scale=smoke" in md
+    # Table 3: TTS ratio to Eureka's mean TTS
+    assert "| ant | roska | 2 | 89 | 45,568 | 0.89 | 5.00 ± 0.00 |" in md
+    assert "| ant | eureka | 2 | 100 | 51,200 | 1.00 | 3.00 ± 1.41 |" in md
+    # HNS of the mean MTS: roska (5 - 0) / |2 - 0| = 2.5, eureka 1.5
+    hns = md[md.index("## HNS"):md.index("## Best score")]
+    assert "| roska | 2.50 |" in hns and "| eureka | 1.50 |" in hns and "| human | 1.00 |" in hns
+    # reward diff between the two best rewards (found in the moved run dir)
+    assert "```diff" in md and "-    w = 1.5" in md and "+    w = 2.0" in md
+    # the outcome table names the failed candidate with the first line of its error
+    assert "reward_b01_a0_k2 (compile_error: SyntaxError: invalid syntax \\| here)" in md
+    # header: runs, LLM usage, the killed run skipped with a note, consistent runs have no notes
+    assert "ant_roska_smoke_s1" in md and "1,000 + 500" in md and "$0.0123" in md
+    assert "ant_roska_smoke_seed2_0`: no `summary.json`" in md
+    assert "Notes on the records" not in md
+    for name in ("hns.png", "curves_ant.png", "alpha_ant_roska_smoke_s0_b01.png",
+                 "alpha_ant_roska_smoke_s1_b01.png"):
+        assert _is_png(out / name), name
+        assert f"]({name})" in md
+    assert not list(out.glob("alpha_*eureka*"))
+
+
+def test_curve_follows_jobs_in_execution_order(sweep):
+    runs, _ = find_runs([sweep])
+    roska = next(r for r in runs if r.label == "ant_roska_smoke_s0")
+    c = best_so_far_curve(roska)
+    assert c.total_epochs == 89 and c.batch_ends == [29, 89]
+    assert c.x == sorted(c.x) and c.y == sorted(c.y)
+    assert c.y[-1] == pytest.approx(5.0) and c.x[-1] == 89
+    # non-best trials: their score at their last epoch (29 + 5, 29 + 10); best trial per epoch
+    assert c.value_at(34) == pytest.approx(3.0) and c.value_at(44) == pytest.approx(3.5)
+    eureka = next(r for r in runs if r.label == "ant_eureka_smoke_s1")
+    e = best_so_far_curve(eureka)
+    assert e.total_epochs == 100 and e.batch_ends == [50, 100] and e.y[-1] == pytest.approx(4.0)
+
+
+def test_inconsistent_and_partial_runs_are_reported_not_fatal(tmp_path):
+    root = tmp_path / "runs"
+    bad = _roska(root, 0)
+    s = json.loads((bad / "summary.json").read_text())
+    s["tts_epochs"] = 90
+    (bad / "summary.json").write_text(json.dumps(s))
+    (bad / "jobs" / "b00_winner" / "result.json").unlink()  # a lost job result
+    (bad / "rounds" / "b01" / "ask0" / "reward_b01_a0_k0.py").unlink()  # a lost best reward
+    norounds = _eureka(root / "x", 0, 1.0)
+    (norounds / "rounds.json").unlink()
+    dup = _baseline(root, "human", 0, 1.0)
+    with (dup / "records.jsonl").open("a") as f:  # a second run appended to the same file
+        f.write(json.dumps(_records([0.5])[0]) + "\n")
+    other = _roska(root, 1)
+    for d, evals in ((bad, 12), (other, 3)):
+        (d / "config.yaml").write_text(f"seed: 0\nmethod:\n  name: roska\n  bo_evaluations: {evals}\n")
+    twin = _baseline(root / "y", "human", 0, 3.0)  # the same seed twice in one group
+    run = load_run(bad)
+    assert any("tts_epochs" in n for n in run.notes)
+    md = build_report([root], tmp_path / "rep").read_text()
+    assert "Notes on the records" in md
+    assert "`rounds.json` missing" in md and "5 records but the summary says 4 epochs" in md
+    assert "not found" in md and "no diff, a file is missing" in md
+    assert "`method.bo_evaluations` differs: 12 vs 3" in md
+    assert "seed 0 occurs in 2 runs (ant_human_smoke_s0, ant_human_smoke_s0_2)" in md
+    assert str(twin) in md
+    assert (tmp_path / "rep" / "curves_ant.png").exists()
+
+
+def test_cli_prints_the_path_and_fails_without_runs(sweep, tmp_path, capsys):
+    assert report_main([str(sweep), "--out", str(tmp_path / "o")]) == 0
+    assert capsys.readouterr().out.strip() == str(tmp_path / "o" / "report.md")
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert report_main([str(empty), "--out", str(tmp_path / "o2")]) == 1
+    assert "No finished runs" in (tmp_path / "o2" / "report.md").read_text()
+
+
+def test_report_on_a_real_smoke_run(tmp_path):
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
+    env.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+    run_dir = tmp_path / "run"
+    p = subprocess.run(
+        [sys.executable, "-m", "roska.main", "task=ant", "method=roska", "scale=smoke",
+         "method.initial_points=[0.0,1.0]", "method.bo_evaluations=3", "progress=false",
+         f"hydra.run.dir={run_dir}"],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=600,
+    )
+    assert p.returncode == 0, p.stderr[-3000:]
+    q = subprocess.run(
+        [sys.executable, "-m", "roska.report", str(tmp_path), "--out", str(tmp_path / "rep")],
+        cwd=ROOT, env=env, capture_output=True, text=True, timeout=120,
+    )
+    assert q.returncode == 0, q.stderr[-3000:]
+    md_path = Path(q.stdout.strip())
+    assert md_path == tmp_path / "rep" / "report.md"
+    md = md_path.read_text()
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert f"| {summary['mts']:.2f} (n=1) |" in md
+    for section in ("## MTS (Table 1)", "## TTS (Table 3)", "## HNS", "## Best score",
+                    "## Fusion-ratio searches", "## Reward evolution"):
+        assert section in md
+    assert _is_png(tmp_path / "rep" / "curves_ant.png")
+    assert _is_png(tmp_path / "rep" / "alpha_ant_roska_smoke_s0_b01.png")
+    run = load_run(run_dir)
+    assert best_so_far_curve(run).total_epochs == summary["tts_epochs"]
+    assert math.isclose(max(best_so_far_curve(run).y), summary["mts"])
+    assert "Notes on the records" not in md, md[md.index("Notes"):][:2000]
