@@ -27,7 +27,7 @@ from torchrl.objectives.value import GAE
 from roska.config import PPOConfig
 from roska.envs.base import BatchedTask
 from roska.rl.env import make_env, obs_norm_transform, reward_transform
-from roska.rl.transforms import RewardFailure, ReturnNormalizer, RewardFunction
+from roska.rl.transforms import ReturnNormalizer, RewardFailure, RewardFunction
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
 
