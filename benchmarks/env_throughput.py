@@ -6,11 +6,14 @@ noisy shared machine better than the absolute figures.
 
 Rows per task:
   physics limit : ``mujoco.rollout`` over N bare copies of the same model, 1 and 2 threads, and a
-                  bare ``mj_step`` Python loop on one core (no observations, no resets)
+                  bare ``mj_step`` Python loop on one core: no observations, and for ant and
+                  humanoid a fallen copy restarts (checked every 20 steps) as in the env, so
+                  both simulate the same mix of standing and falling bodies
   roska         : the batched task (observation, reward-input state, human reward, task score,
                   resets of finished copies), its Gymnasium ``make_vec`` face, its torchrl face
   gymnasium     : ``<Task>-v5`` single env, ``SyncVectorEnv`` and ``AsyncVectorEnv`` (8 copies)
   torchrl       : ``GymEnv("<Task>-v5")`` (torchrl's wrapper of the Gymnasium env)
+  (Gymnasium/torchrl rows exist for ant and humanoid only: Gymnasium has no peer of the others.)
 
 Usage: ``python benchmarks/env_throughput.py [--tasks ant humanoid] [--num-envs 64] [--seconds 4]``
 Prints a table, then one JSON line with every figure.
@@ -42,7 +45,9 @@ def timed(fn: Callable[[], int], seconds: float) -> float:
     return steps / (time.perf_counter() - t0)
 
 
-def physics_rows(model: mujoco.MjModel, n: int, frame_skip: int, seconds: float) -> dict:
+def physics_rows(
+    model: mujoco.MjModel, n: int, frame_skip: int, seconds: float, term_z: float
+) -> dict:
     rng = np.random.default_rng(0)
     lo, hi = model.actuator_ctrlrange[:, 0], model.actuator_ctrlrange[:, 1]
     chunk = 20  # env steps per call
@@ -61,7 +66,12 @@ def physics_rows(model: mujoco.MjModel, n: int, frame_skip: int, seconds: float)
 
             def run(r=r, datas=datas, state=state) -> int:
                 st, _ = r.rollout(model, datas, state["s"], ctrl)
-                state["s"] = st[:, -1, :].copy()
+                nxt = st[:, -1, :].copy()
+                # as the env does: a copy whose torso fell below the termination height starts
+                # again (checked per chunk of 20 steps; state = [time, qpos..., ...])
+                fallen = nxt[:, 3] < term_z
+                nxt[fallen] = init[fallen]
+                state["s"] = nxt
                 return n * chunk
 
             out[f"rollout_{nthread}t"] = timed(run, seconds)
@@ -73,6 +83,8 @@ def physics_rows(model: mujoco.MjModel, n: int, frame_skip: int, seconds: float)
             d.ctrl[:] = u[i % 1000]
             for _ in range(frame_skip):
                 mujoco.mj_step(model, d)
+        if d.qpos[2] < term_z:
+            mujoco.mj_resetData(model, d)
         return chunk
 
     out["mj_step_loop_1core"] = timed(loop, seconds)
@@ -177,17 +189,31 @@ def peer_rows(name: str, seconds: float) -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--tasks", nargs="+", default=["ant", "humanoid"])
+    p.add_argument(
+        "--tasks",
+        nargs="+",
+        default=["ant", "humanoid", "shadow_hand", "shadow_hand_upside_down", "allegro_hand",
+                 "franka_cabinet"],
+    )
     p.add_argument("--num-envs", type=int, default=64)
     p.add_argument("--seconds", type=float, default=4.0)
     args = p.parse_args()
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+    sys.path.insert(0, os.path.dirname(__file__))
     from roska.envs import make_task
 
     results: dict[str, dict[str, float]] = {}
     for name in args.tasks:
         task = make_task(name, num_envs=1)
-        row = physics_rows(task.model, args.num_envs, task.frame_skip, args.seconds)
+        if name in GYM_IDS:
+            row = physics_rows(
+                task.model, args.num_envs, task.frame_skip, args.seconds, task.termination_height
+            )
+        else:  # manipulation: rollout from the task's own reset states (benchmarks/manip_physics)
+            from manip_physics import physics_limit
+
+            lim = physics_limit(name, args.num_envs, args.seconds)
+            row = {k: lim[k] for k in ("rollout_1t", "rollout_2t", "mj_step_loop_1core")}
         row.update(roska_rows(name, args.num_envs, args.seconds))
         if name in GYM_IDS:
             row.update(peer_rows(name, args.seconds))
@@ -198,7 +224,7 @@ def main() -> None:
         results[name] = row
     print(f"# env steps/s, {args.num_envs} copies where batched; {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} cores, mujoco {mujoco.__version__}")
-    keys = list(next(iter(results.values())).keys())
+    keys = list(dict.fromkeys(k for r in results.values() for k in r))
     print(f"{'path':40s}" + "".join(f"{t:>14s}" for t in results))
     for k in keys:
         vals = [results[t].get(k, float("nan")) for t in results]

@@ -267,10 +267,20 @@ def test_inconsistent_and_partial_runs_are_reported_not_fatal(tmp_path):
     assert "Notes on the records" in md
     assert "`rounds.json` missing" in md and "5 records but the summary says 4 epochs" in md
     assert "not found" in md and "no diff, a file is missing" in md
+    assert "ant (scale=smoke): not computed, no sparse runs" in md
     assert "`method.bo_evaluations` differs: 12 vs 3" in md
     assert "seed 0 occurs in 2 runs (ant_human_smoke_s0, ant_human_smoke_s0_2)" in md
     assert str(twin) in md
     assert (tmp_path / "rep" / "curves_ant.png").exists()
+
+
+def test_hns_undefined_when_human_equals_sparse(tmp_path):
+    _baseline(tmp_path / "r", "human", 0, 1.0)
+    _baseline(tmp_path / "r", "sparse", 0, 1.0)
+    md = build_report([tmp_path / "r"], tmp_path / "rep").read_text()
+    assert "ant (scale=smoke): HNS undefined: |MTS_human - MTS_sparse| = 0.0" in md
+    assert not (tmp_path / "rep" / "hns.png").exists()
+    assert "## Best score" not in md  # no co-evolution runs: no curves, searches or diffs
 
 
 def test_cli_prints_the_path_and_fails_without_runs(sweep, tmp_path, capsys):

@@ -1,9 +1,9 @@
-# Minutes on a 2-core laptop: one roska or eureka run on ant takes roughly 30-60 min.
-# One epoch = 64 envs x ppo.horizon (32) = 2048 frames. The paper's ratios between phases are
+# Minutes on a 2-core laptop: one roska or eureka run on ant takes about half an hour.
+# One epoch = 32 envs x ppo.horizon (32) = 1024 frames. The paper's ratios between phases are
 # kept (T_eureka 3000 : T_init 500 : T_best 2500 : T_BO 200 : T_post 300 : T_U 500 = 150 : 25 :
 # 125 : 10 : 15 : 25), so TTS comes out as at scale=paper: eureka 4500 epochs, roska 4015 (0.89).
 name: small
-num_envs: 64
+num_envs: 32
 epochs_eureka: 150
 epochs_init: 25
 epochs_best: 125

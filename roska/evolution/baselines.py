@@ -63,6 +63,7 @@ def train_baseline(
         task, builtin_reward(cfg.method.name, task), cfg.ppo, seed=cfg.seed, logger=logger
     )
     records_path = run_dir / "records.jsonl"
+    records_path.write_text("")  # a baseline re-run in the same dir starts its records afresh
     records: list[EpochRecord] = []
 
     def on_epoch(rec: EpochRecord) -> None:

@@ -18,6 +18,7 @@ from roska.report.runs import (
     find_runs,
     finite,
     group_differences,
+    label_runs,
     order_methods,
     order_tasks,
 )
@@ -191,7 +192,7 @@ def hns_table(
                 try:
                     row[m] = hns_score(mean, s, h) if n else math.nan
                 except ValueError as err:
-                    why.append(f"{t} (scale={scale}): undefined, {err}")
+                    why.append(f"{t} (scale={scale}): {err}")
                     break
             else:
                 values.setdefault(scale, {})[t] = row
@@ -442,6 +443,8 @@ def write_report(
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    if any(not r.label for r in runs):
+        label_runs(runs)
     groups = group_runs(runs)
     lines = section_runs(runs, skipped, [str(p) for p in roots])
     if runs:
