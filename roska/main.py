@@ -16,29 +16,11 @@ from tqdm import tqdm
 from roska.config import Config, ConfigError, register_configs, to_dataclass
 
 
-class _Tee:
-    """Fan one ``log_scalar`` call out to several torchrl loggers."""
-
-    def __init__(self, loggers: list) -> None:
-        self.loggers = loggers
-
-    def log_scalar(self, name: str, value: float, step: int | None = None) -> None:
-        for lg in self.loggers:
-            lg.log_scalar(name, value, step=step)
-
-
 def make_logger(cfg: Config, run_dir: Path) -> Any:
     """torchrl logger(s) writing under ``run_dir`` (``None`` for ``logger=none``)."""
-    from torchrl.record.loggers import CSVLogger, TensorboardLogger
+    from roska.rl.loggers import make_logger_for
 
-    loggers = []
-    if cfg.logger in ("csv", "both"):
-        loggers.append(CSVLogger(exp_name="logs", log_dir=str(run_dir)))
-    if cfg.logger in ("tensorboard", "both"):
-        loggers.append(TensorboardLogger(exp_name="tb", log_dir=str(run_dir)))
-    if not loggers:
-        return None
-    return loggers[0] if len(loggers) == 1 else _Tee(loggers)
+    return make_logger_for(cfg.logger, run_dir)
 
 
 def run(cfg: Config, run_dir: Path) -> dict[str, Any]:

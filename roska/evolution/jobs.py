@@ -45,6 +45,8 @@ class TrainJob:
             "epochs_bo": T_BO, "init_seed": seed of theta_0}``; ``start_state`` is theta_best.
         out_dir: where ``result.json`` and ``state.pt`` go.
         torch_threads: intra-op threads for this job's updates (0: leave as is).
+        logger: ``csv`` | ``tensorboard`` | ``both`` | ``none``: torchrl loggers of the job's
+            final training phase, under ``out_dir``.
     """
 
     key: str
@@ -59,6 +61,7 @@ class TrainJob:
     start_state: str | None = None
     search: dict[str, Any] | None = None
     torch_threads: int = 0
+    logger: str = "none"
 
 
 @dataclasses.dataclass
@@ -110,6 +113,12 @@ def _make_reward(spec: RewardSpec, task: Any, workdir: Path):
     return reward_from_file(Path(spec.path), task, workdir)
 
 
+def _make_logger(kind: str, out: Path) -> Any:
+    from roska.rl.loggers import make_logger_for
+
+    return make_logger_for(kind, out)
+
+
 def run_job(job: TrainJob) -> JobResult:
     """Run ``job`` (or load its stored result) and return its result.
 
@@ -134,7 +143,7 @@ def _run_job(job: TrainJob) -> JobResult:
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)
 
-    def make_trainer() -> PPOTrainer:
+    def make_trainer(logger: Any = None) -> PPOTrainer:
         task = make_task(
             job.task.name,
             num_envs=job.num_envs,
@@ -142,7 +151,8 @@ def _run_job(job: TrainJob) -> JobResult:
             nthread=job.mujoco_threads,
             **job.task.kwargs,
         )
-        return PPOTrainer(task, _make_reward(job.reward, task, out), job.ppo, seed=job.seed)
+        reward = _make_reward(job.reward, task, out)
+        return PPOTrainer(task, reward, job.ppo, seed=job.seed, logger=logger)
 
     records: list[dict[str, Any]] = []
     search_dict = None
@@ -170,7 +180,7 @@ def _run_job(job: TrainJob) -> JobResult:
             epochs, frames = res.total_epochs, res.total_frames
             records = [r.to_dict() for r in res.best_state.records]
             start = res.best_state.state
-        trainer = make_trainer()
+        trainer = make_trainer(_make_logger(job.logger, out))
         if start is not None:
             trainer.load_state_dict(start)
         fpe = trainer.frames_per_epoch

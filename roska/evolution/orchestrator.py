@@ -143,7 +143,7 @@ class CoEvolution:
             key=key, task=c.task, ppo=c.ppo, num_envs=c.scale.num_envs,
             mujoco_threads=c.mujoco_threads, reward=reward, seed=job_seed(c.seed, key),
             epochs=epochs, out_dir=str(self.run_dir / "jobs" / key), start_state=start,
-            search=search, torch_threads=c.ppo.update_threads,
+            search=search, torch_threads=c.ppo.update_threads, logger=c.logger,
         )
 
     def _ask(self, batch: int, attempt: int, best: Best | None, error: Candidate | None) -> list[str]:
@@ -162,7 +162,10 @@ class CoEvolution:
                 kwargs = {"error_feedback": error.error, "failed_code": failed}
             elif best is not None:
                 kwargs = {"best_code": best.code, "records": best.records}
-            req = design_request(self.task, self.cfg.scale.samples, seed=self.cfg.seed,
+            # A seed per request: a dynamic-population re-ask repeats the same prompt, and must
+            # still get fresh samples (from providers that take a seed, and past the cache).
+            req = design_request(self.task, self.cfg.scale.samples,
+                                 seed=job_seed(self.cfg.seed, f"ask_b{batch}_{attempt}"),
                                  round_index=batch, **kwargs)
             _write_json(bdir / "request.json", {"messages": req.messages, "n": req.n})
             replies = self.designer.generate(req)

@@ -93,6 +93,8 @@ def test_roska_smoke_records(roska_run):
     assert (run_dir / "best" / "policy.pt").exists() and (run_dir / "best" / "reward.py").exists()
     assert any((run_dir / "rounds" / "b01" / "ask0").glob("*.reply.md"))
     assert s["llm"]["replies"] == cfg.scale.rounds * cfg.scale.samples
+    # every job's final training phase is logged through torchrl's CSV logger
+    assert any((run_dir / "jobs").glob("*/logs/scalars/task_score.csv"))
 
 
 def test_eureka_smoke(tmp_path):
@@ -175,6 +177,9 @@ def test_dynamic_population_keeps_best_until_improvement(tmp_path, monkeypatch):
     assert [e["dp_round"] for e in rounds] == [0, 0, 0]
     # batch 2 was asked with theta_best's (batch 0's) code, not batch 1's
     assert "1.0 * velocity" in designer.requests[2].messages[-1]["content"]
+    # the re-ask repeats batch 1's prompt, but with its own seed (fresh samples, past the cache)
+    assert designer.requests[2].messages == designer.requests[1].messages
+    assert designer.requests[2].seed != designer.requests[1].seed
     assert "0.5 * velocity" not in designer.requests[2].messages[-1]["content"]
 
 
