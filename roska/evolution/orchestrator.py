@@ -296,6 +296,8 @@ class CoEvolution:
                     dp_round += 1
                 best = cand_best
                 entry["outcome"] = "new best"
+            elif method == "eureka":
+                entry["outcome"] = "no improvement: the best so far is kept"
             else:
                 entry["outcome"] = "no improvement: dynamic population asks again"
             # Eureka feeds back the batch's best reward (and keeps the best policy overall);
