@@ -26,23 +26,13 @@ import json
 import os
 import platform
 import sys
-import time
-from collections.abc import Callable
 
 import mujoco
 import numpy as np
+from manip_physics import physics_limit, roska_batched, timed
 from mujoco import rollout
 
 GYM_IDS = {"ant": "Ant-v5", "humanoid": "Humanoid-v5"}
-
-
-def timed(fn: Callable[[], int], seconds: float) -> float:
-    """Call ``fn`` (returns env steps done) until ``seconds`` pass; steps per second."""
-    fn()  # warm-up
-    steps, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        steps += fn()
-    return steps / (time.perf_counter() - t0)
 
 
 def physics_rows(
@@ -102,18 +92,8 @@ def roska_rows(name: str, n: int, seconds: float) -> dict:
 
     torch.set_num_threads(1)
     out = {}
-    task = make_task(name, num_envs=n, seed=0, nthread=2)
+    out["roska_batched"] = roska_batched(name, n, seconds)
     g = torch.Generator().manual_seed(0)
-
-    def core() -> int:
-        for _ in range(20):
-            o = task.step(torch.rand(n, task.action_dim, generator=g) * 2 - 1)
-            done = o.terminated | o.truncated
-            if done.any():
-                task.reset(done)
-        return 20 * n
-
-    out["roska_batched"] = timed(core, seconds)
     venv = gymnasium.make_vec(roska.envs.GYM_IDS[name], num_envs=n)
     venv.reset(seed=0)
     a = venv.action_space
@@ -199,7 +179,6 @@ def main() -> None:
     p.add_argument("--seconds", type=float, default=4.0)
     args = p.parse_args()
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-    sys.path.insert(0, os.path.dirname(__file__))
     from roska.envs import make_task
 
     results: dict[str, dict[str, float]] = {}
@@ -210,8 +189,6 @@ def main() -> None:
                 task.model, args.num_envs, task.frame_skip, args.seconds, task.termination_height
             )
         else:  # manipulation: rollout from the task's own reset states (benchmarks/manip_physics)
-            from manip_physics import physics_limit
-
             lim = physics_limit(name, args.num_envs, args.seconds)
             row = {k: lim[k] for k in ("rollout_1t", "rollout_2t", "mj_step_loop_1core")}
         row.update(roska_rows(name, args.num_envs, args.seconds))

@@ -29,7 +29,7 @@ from mujoco import rollout
 MANIPULATION = ["shadow_hand", "shadow_hand_upside_down", "allegro_hand", "franka_cabinet"]
 
 
-def _timed(fn: Callable[[], int], seconds: float) -> float:
+def timed(fn: Callable[[], int], seconds: float) -> float:
     """Call ``fn`` (returns env steps done) until ``seconds`` pass; steps per second."""
     fn()  # warm-up
     steps, t0 = 0, time.perf_counter()
@@ -78,7 +78,7 @@ def physics_limit(task_name: str, num_envs: int = 64, seconds: float = 4.0) -> d
                 state["s"] = init.copy() if state["calls"] % 20 == 0 else st[:, -1, :].copy()
                 return n * chunk
 
-            out[f"rollout_{nthread}t"] = _timed(run, seconds)
+            out[f"rollout_{nthread}t"] = timed(run, seconds)
     d = mujoco.MjData(model)
     mujoco.mj_setState(model, d, init[0], spec)
     u = rng.uniform(lo, hi, size=(1000, model.nu))
@@ -90,7 +90,7 @@ def physics_limit(task_name: str, num_envs: int = 64, seconds: float = 4.0) -> d
                 mujoco.mj_step(model, d)
         return chunk
 
-    out["mj_step_loop_1core"] = _timed(loop, seconds)
+    out["mj_step_loop_1core"] = timed(loop, seconds)
     return out
 
 
@@ -112,7 +112,7 @@ def roska_batched(task_name: str, num_envs: int = 64, seconds: float = 4.0) -> f
                 task.reset(done)
         return 10 * num_envs
 
-    return _timed(core, seconds)
+    return timed(core, seconds)
 
 
 def main() -> None:

@@ -316,10 +316,9 @@ class LocomotionTask(BatchedTask):
         self.torso_rotation = r[:, 3:7]
         self.velocity = r[:, 7:10]
         self.ang_velocity = r[:, 10:13]
-        to_target = self.targets - self.torso_position
-        to_target[:, 2] = 0.0
         to_target64 = self.targets.double() - torch.from_numpy(self._qpos[:, 0:3])
         to_target64[:, 2] = 0.0
+        to_target = to_target64.float()
         potentials = -torch.norm(to_target64, p=2, dim=-1) / self.dt
         if ids is None:
             self.prev_potentials = self.potentials

@@ -88,9 +88,12 @@ class RewardTransform(Transform):
             raise RewardFailure(
                 f"reward {self.reward.name!r} raised {type(err).__name__}: {err}"
             ) from err
-        bad = {k: int((~torch.isfinite(v)).sum()) for k, v in terms.items()}
-        bad = {k: v for k, v in bad.items() if v}
-        if bad or not bool(torch.isfinite(total).all()):
+        finite = bool(torch.isfinite(total).all()) and all(
+            bool(torch.isfinite(v).all()) for v in terms.values()
+        )
+        if not finite:
+            bad = {k: int((~torch.isfinite(v)).sum()) for k, v in terms.items()}
+            bad = {k: v for k, v in bad.items() if v}
             raise NonFiniteRewardError(
                 f"reward {self.reward.name!r} is non-finite in "
                 f"{int((~torch.isfinite(total)).sum())} of {total.numel()} copies"

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 import torch
+from env_checks import assert_state_matches_spec
 
 import roska.envs  # noqa: F401  (registers the Gymnasium ids)
 from roska.config import PPOConfig
@@ -63,14 +64,7 @@ def test_shapes_and_dtypes(task):
                 "franka_lfinger_pos", "franka_rfinger_pos", "cabinet_dof_pos", "cabinet_dof_vel",
                 "dof_pos", "dof_vel", "actions"}  # fmt: skip
     assert required <= set(state)
-    for name, spec in task.reward_state_spec.items():
-        v = state[name]
-        if spec.kind == "float":
-            assert isinstance(v, float), name
-        else:
-            assert tuple(v.shape) == spec.full_shape(n), name
-            assert v.dtype == spec.dtype, name
-            assert torch.isfinite(v.double()).all(), name
+    assert_state_matches_spec(task)
     for name, term in out.human_terms.items():
         assert term.shape == (n,), name
 

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 import torch
+from env_checks import assert_state_matches_spec
 
 import roska.envs  # noqa: F401  (registers the Gymnasium ids)
 from roska.config import PPOConfig
@@ -82,14 +83,7 @@ def test_shapes_and_dtypes(task):
     required = {"object_pos", "object_rot", "object_linvel", "object_angvel", "goal_pos", "goal_rot",
                 "fingertip_pos", "dof_pos", "dof_vel", "actions"}  # fmt: skip
     assert required <= set(state)
-    for name, spec in task.reward_state_spec.items():
-        v = state[name]
-        if spec.kind == "float":
-            assert isinstance(v, float), name
-        else:
-            assert tuple(v.shape) == spec.full_shape(n), name
-            assert v.dtype == spec.dtype, name
-            assert torch.isfinite(v.double()).all(), name
+    assert_state_matches_spec(task)
     assert state["fingertip_pos"].shape == (n, len(task.fingertips), 3)
     assert torch.isfinite(out.observation).all()
 

@@ -6,6 +6,7 @@ import gymnasium
 import numpy as np
 import pytest
 import torch
+from env_checks import assert_state_matches_spec
 
 import roska.envs  # noqa: F401  (registers the Gymnasium ids)
 from roska.envs import make_task
@@ -62,14 +63,7 @@ def test_shapes_and_dtypes(task):
         assert term.shape == (n,), name
     state = task.reward_state
     assert set(state) == set(task.reward_state_spec)
-    for name, spec in task.reward_state_spec.items():
-        v = state[name]
-        if spec.kind == "float":
-            assert isinstance(v, float), name
-        else:
-            assert tuple(v.shape) == spec.full_shape(n), name
-            assert v.dtype == spec.dtype, name
-            assert torch.isfinite(v.double()).all(), name
+    assert_state_matches_spec(task)
 
 
 def test_table4_dims():
