@@ -13,7 +13,12 @@ from typing import Any
 
 from hydra.core.config_store import ConfigStore
 
-METHODS = ("human", "sparse", "eureka", "roska", "roska_u", "roska_fixed")
+#: The scale budgets a method row may name (``scale.epochs_<name>``); ``best_first`` is
+#: ``epochs_best_first``, or ``epochs_best`` when that is 0.
+BUDGETS = ("eureka", "init", "best", "best_first", "bo", "post", "uniform")
+SEARCHES = ("scbo", "uniform", "fixed", "none")
+REWARD_SOURCES = ("designer", "human", "sparse")
+FEEDBACK = ("best", "winner")
 
 
 class ConfigError(ValueError):
@@ -27,7 +32,11 @@ def _check(cond: bool, key: str, msg: str) -> None:
 
 @dataclass
 class TaskConfig:
-    """A task: its registered name, a plain-words description, and constructor kwargs."""
+    """A task: its registered name, the instruction the designer receives, constructor kwargs.
+
+    ``description`` is the language instruction put into the designer's prompt; empty: the task
+    class's own description.
+    """
 
     name: str = "ant"
     description: str = ""
@@ -108,6 +117,7 @@ class ScaleConfig:
     epochs_uniform: int = 300
     rounds: int = 5
     samples: int = 6
+    eval_episodes: int = 64
 
     def validate(self) -> None:
         _check(self.num_envs >= 1, "scale.num_envs", f"must be >= 1, got {self.num_envs}")
@@ -118,25 +128,103 @@ class ScaleConfig:
                 _check(v >= low, f"scale.{f.name}", f"must be >= {low}, got {v}")
         _check(self.rounds >= 1, "scale.rounds", "must be >= 1")
         _check(self.samples >= 1, "scale.samples", "must be >= 1")
+        _check(self.eval_episodes >= 0, "scale.eval_episodes", "must be >= 0")
+
+    def budget(self, expr: str) -> int:
+        """Epochs of a method row's budget expression at this scale.
+
+        ``"none"`` or ``"0"``: 0; ``"<name>"``: ``epochs_<name>`` (:data:`BUDGETS`);
+        ``"<name>*<factor>"``: that, times ``factor``, rounded; ``"<int>"``: that many epochs.
+        """
+        name, factor = parse_budget(expr)
+        if name is None:
+            return int(factor)
+        if name == "best_first":
+            base = self.epochs_best_first or self.epochs_best
+        else:
+            base = getattr(self, f"epochs_{name}")
+        return int(round(base * factor))
+
+
+def parse_budget(expr: Any) -> tuple[str | None, float]:
+    """``(scale budget name or None, factor or epochs)`` of a budget expression.
+
+    Raises:
+        ConfigError: the expression names no budget of :data:`BUDGETS` and is no epoch count.
+    """
+    text = str(expr).strip()
+    if text in ("none", "0"):
+        return None, 0
+    if text.isdigit():
+        return None, int(text)
+    name, _, factor = text.partition("*")
+    name = name.strip()
+    if name not in BUDGETS:
+        raise ConfigError(
+            f"budget {text!r}: expected none, an epoch count, or one of {BUDGETS} "
+            "(optionally '*<factor>')"
+        )
+    try:
+        f = float(factor) if factor else 1.0
+    except ValueError:
+        raise ConfigError(f"budget {text!r}: factor {factor!r} is not a number") from None
+    if not (f >= 0 and f == f):
+        raise ConfigError(f"budget {text!r}: factor must be >= 0")
+    return name, f
 
 
 @dataclass
 class MethodConfig:
-    """Which method runs: a baseline (``human``, ``sparse``), ``eureka`` or a ROSKA variant.
+    """A method as a schedule: one row of data that says what each batch trains, and how long.
+
+    The orchestrator runs any row; nothing in roska compares a method's name. Budgets are
+    expressions over the scale (:meth:`ScaleConfig.budget`): ``"init"`` is ``scale.epochs_init``,
+    ``"best*1.12"`` is 1.12 x ``scale.epochs_best``, ``"none"`` is 0.
 
     Attributes:
-        name: the method.
-        search: policy evolution's alpha search: ``scbo`` (roska), ``uniform`` (roska_u),
-            ``fixed`` (roska_fixed); ignored by the other methods.
+        name: the method's name (any; used for directories, records and reports).
+        description: one line for reports.
+        rewards: where batch 0's rewards come from: ``designer`` (asked for K rewards) or a
+            built-in reward (``human``, ``sparse``).
+        revise: later batches ask the designer for new rewards; ``False``: every later
+            candidate trains on ``R_best`` again (a control isolating the reward revisions).
+        rounds: batches in all (``None``: ``scale.rounds``).
+        samples: candidates per batch, K (``None``: ``scale.samples``).
+        first: a batch-0 candidate's budget, trained from scratch (``init``: T_init, ``eureka``:
+            T_eureka).
+        evolve: later batches start from ``theta_best`` (``False``: from scratch for ``first``).
+        search: how an evolved candidate's fusion ratio is chosen: ``scbo``, ``uniform``,
+            ``fixed`` (``alpha``) or ``none`` (no fusion: training continues from theta_best).
+        search_epochs: the budget of each alpha evaluation (``bo``: T_BO, ``uniform``: T_U).
+        post: an evolved candidate's training after its search (``post``: T_post).
+        extend_first: extra training of batch 0's winner (``best_first``).
+        extend: extra training of a later batch's winner (``best``: T_best).
+        feedback: whose reward and records the next request carries: ``best`` (theta_best's,
+            ROSKA) or ``winner`` (the last batch's winner, Eureka).
+        dynamic_population: a batch that does not beat theta_best keeps the same ``theta_0``
+            (another population of the same DP-round); ``False``: each batch draws its own.
         initial_points: SC-BO's initial alphas (paper: 0, 0.2, ..., 1).
         bo_evaluations: J, SC-BO's evaluations in all (paper: 12).
-        uniform_points: ROSKA-U's evenly spaced alphas (paper: 11).
-        alpha: roska_fixed's alpha (Table 2: 0, 0.5, 1).
-        score_window: epochs averaged into s(alpha) (0: a quarter of T_BO).
+        uniform_points: the uniform search's evenly spaced alphas (paper: 11).
+        alpha: the fixed search's alpha (Table 2: 0, 0.5, 1).
+        score_window: epochs averaged into s(alpha) (0: a quarter of the evaluation budget).
     """
 
-    name: str = "human"
+    name: str = "roska"
+    description: str = ""
+    rewards: str = "designer"
+    revise: bool = True
+    rounds: int | None = None
+    samples: int | None = None
+    first: str = "init"
+    evolve: bool = True
     search: str = "scbo"
+    search_epochs: str = "bo"
+    post: str = "post"
+    extend_first: str = "best_first"
+    extend: str = "best"
+    feedback: str = "best"
+    dynamic_population: bool = True
     initial_points: list[float] = field(default_factory=lambda: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
     bo_evaluations: int = 12
     uniform_points: int = 11
@@ -144,11 +232,32 @@ class MethodConfig:
     score_window: int = 0
 
     def validate(self) -> None:
-        _check(self.name in METHODS, "method.name", f"must be one of {METHODS}, got {self.name!r}")
+        _check(bool(self.name) and "/" not in self.name, "method.name", "must be a plain name")
         _check(
-            self.search in ("scbo", "uniform", "fixed"),
+            self.rewards in REWARD_SOURCES,
+            "method.rewards",
+            f"must be one of {REWARD_SOURCES}, got {self.rewards!r}",
+        )
+        _check(
+            self.search in SEARCHES,
             "method.search",
-            f"must be scbo, uniform or fixed, got {self.search!r}",
+            f"must be scbo, uniform, fixed or none, got {self.search!r}",
+        )
+        _check(
+            self.feedback in FEEDBACK, "method.feedback",
+            f"must be best or winner, got {self.feedback!r}",
+        )
+        for key in ("first", "search_epochs", "post", "extend_first", "extend"):
+            try:
+                parse_budget(getattr(self, key))
+            except ConfigError as err:
+                raise ConfigError(f"method.{key}: {err}") from None
+        _check(self.rounds is None or self.rounds >= 1, "method.rounds", "must be >= 1")
+        _check(self.samples is None or self.samples >= 1, "method.samples", "must be >= 1")
+        _check(
+            self.rewards == "designer" or not self.revise or (self.rounds or 1) == 1,
+            "method.revise",
+            "a built-in reward cannot be revised: set revise=false or rounds=1",
         )
         _check(
             all(0.0 <= a <= 1.0 for a in self.initial_points) and len(self.initial_points) > 0,
@@ -164,25 +273,43 @@ class MethodConfig:
         _check(0.0 <= self.alpha <= 1.0, "method.alpha", f"must be in [0, 1], got {self.alpha}")
         _check(self.score_window >= 0, "method.score_window", "must be >= 0")
 
+    def num_rounds(self, scale: ScaleConfig) -> int:
+        """N, batches in all, at ``scale``."""
+        return self.rounds if self.rounds is not None else scale.rounds
+
+    def num_samples(self, scale: ScaleConfig) -> int:
+        """K, candidates per batch, at ``scale``."""
+        return self.samples if self.samples is not None else scale.samples
+
+    @property
+    def evaluations(self) -> int:
+        """Alpha evaluations of one evolved candidate's search (J; 1 fixed; 0 none)."""
+        return {"scbo": self.bo_evaluations, "uniform": self.uniform_points, "fixed": 1,
+                "none": 0}[self.search]
+
+    def label(self) -> str:
+        """The row's name in reports: the name, with the alpha of a fixed search."""
+        return f"{self.name}(alpha={self.alpha:g})" if self.search == "fixed" else self.name
+
     def make_search(self, seed: int):
         """The alpha search this method uses (:mod:`roska.evolution.search`)."""
+        # local: the config schemas stay importable without torch and BoTorch
         from roska.evolution.search import make_search
 
-        if self.search == "scbo":
-            return make_search(
-                "scbo",
-                initial_points=tuple(self.initial_points),
-                num_evaluations=self.bo_evaluations,
-                seed=seed,
-            )
-        if self.search == "uniform":
-            return make_search("uniform", num_points=self.uniform_points)
-        return make_search("fixed", alpha=self.alpha)
+        kwargs = {
+            "scbo": {"initial_points": tuple(self.initial_points),
+                     "num_evaluations": self.bo_evaluations, "seed": seed},
+            "uniform": {"num_points": self.uniform_points},
+            "fixed": {"alpha": self.alpha},
+        }
+        if self.search not in kwargs:
+            raise ConfigError(f"method.search: {self.search!r} has no alpha search")
+        return make_search(self.search, **kwargs[self.search])
 
 
 @dataclass
 class LLMConfig:
-    """The reward designer: ``offline`` (embedded, deterministic) or a litellm model string.
+    """The reward designer: ``offline`` (embedded, seeded) or a litellm model string.
 
     ``cache`` records every litellm response under ``cache_dir`` (default: the run directory's
     ``llm_cache/``); ``replay`` answers from that cache only (no API call, no key; a request
@@ -201,6 +328,36 @@ class LLMConfig:
     cache: bool = True
     replay: bool = False
     max_tokens: int | None = None
+    # offline designer only: how far a revision moves from the best reward, in [0, 1]
+    # (0 re-tunes a constant or two, 0.3 = GPT-4o's revisions, 1 rewrites from the library)
+    drift: float = 0.3
+
+
+@dataclass
+class EvalConfig:
+    """The held-out evaluation every run ends with (:mod:`roska.rl.evaluate`).
+
+    Attributes:
+        episodes: complete episodes the final policy runs with deterministic actions on env
+            seeds no training job used (``None``: the scale's ``eval_episodes``, 64 at
+            ``small`` and ``paper``; 0: no evaluation).
+        num_envs: copies run side by side (each one episode per round).
+        bootstrap: resamples of the 95% interval over episodes.
+        retrain_seeds: S > 0 also retrains the final reward from scratch with S seeds for
+            ``scale.epochs_eureka`` epochs (Eureka's protocol): ``retrain_mts`` mean and std.
+    """
+
+    episodes: int | None = None
+    num_envs: int = 64
+    bootstrap: int = 2000
+    retrain_seeds: int = 0
+
+    def validate(self) -> None:
+        _check(self.episodes is None or self.episodes >= 0, "eval.episodes",
+               f"must be >= 0, got {self.episodes}")
+        _check(self.num_envs >= 1, "eval.num_envs", f"must be >= 1, got {self.num_envs}")
+        _check(self.bootstrap >= 1, "eval.bootstrap", "must be >= 1")
+        _check(self.retrain_seeds >= 0, "eval.retrain_seeds", "must be >= 0")
 
 
 @dataclass
@@ -234,6 +391,7 @@ class Config:
     ppo: PPOConfig = field(default_factory=PPOConfig)
     scale: ScaleConfig = field(default_factory=ScaleConfig)
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
     seed: int = 0
     resume: str | None = None
     logger: str = "csv"
@@ -245,6 +403,7 @@ class Config:
         self.scale.validate()
         self.method.validate()
         self.executor.validate()
+        self.eval.validate()
         _check(
             self.logger in ("csv", "tensorboard", "both", "none"),
             "logger",

@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from roska.config import MethodConfig, ScaleConfig
 
 
 def _score(r: Any) -> float:
-    return float(r["task_score"] if isinstance(r, Mapping) else r.task_score)
+    v = r.get("task_score") if isinstance(r, Mapping) else r.task_score
+    return math.nan if v is None else float(v)
 
 
 def mts(records: Iterable[Any]) -> float:
@@ -40,42 +44,44 @@ def hns(mts_method: float, mts_sparse: float, mts_human: float) -> float:
     return (mts_method - mts_sparse) / denom
 
 
-def planned_tts(
-    method: str,
-    *,
-    rounds: int,
-    samples: int,
-    epochs_eureka: int,
-    epochs_init: int,
-    epochs_best: int,
-    epochs_best_first: int,
-    epochs_bo: int,
-    epochs_post: int,
-    epochs_uniform: int,
-    bo_evaluations: int,
-    uniform_points: int,
-) -> int:
-    """Total training epochs a method plans, as the paper's Appendix computes TTS.
+def planned_tts(method: MethodConfig, scale: ScaleConfig) -> int:
+    """Total training epochs a method's schedule plans at ``scale`` (the paper's TTS).
 
-    ``eureka``: N x K x T_eureka. ``roska``: K x T_init + T_best_first, then per later batch
-    K x J x T_BO + K x T_post + T_best. ``roska_fixed``: as roska with J = 1. ``roska_u``:
-    K x T_eureka, then per later batch K x (P x T_U + T_best) (the paper's formula; its text's
-    ratio 2.2 does not follow from it: the formula gives 210000 / 90000 = 2.33). ``human`` and
-    ``sparse``: one candidate's budget, T_eureka.
+    Batch 0: K candidates of ``first`` epochs, then ``extend_first`` for its winner. Each later
+    batch: K evolved candidates of ``J x search_epochs + post`` (or, without ``evolve``, K of
+    ``first`` from scratch), then ``extend`` for the winner. So ``eureka`` is N x K x T_eureka;
+    ``roska`` K x T_init + T_best_first + (N - 1) x (K x J x T_BO + K x T_post + T_best);
+    ``roska_u`` K x T_eureka + (N - 1) x K x (P x T_U + T_best) (the paper's formula; its text's
+    ratio 2.2 does not follow from it: the formula gives 210000 / 90000 = 2.33); ``human`` and
+    ``sparse`` one candidate's T_eureka.
     """
-    first_best = epochs_best_first or epochs_best
-    later = rounds - 1
-    if method in ("human", "sparse"):
-        return epochs_eureka
-    if method == "eureka":
-        return rounds * samples * epochs_eureka
-    if method in ("roska", "roska_fixed"):
-        j = bo_evaluations if method == "roska" else 1
-        per = samples * j * epochs_bo + samples * epochs_post + epochs_best
-        return samples * epochs_init + first_best + later * per
-    if method == "roska_u":
-        return samples * epochs_eureka + later * samples * (uniform_points * epochs_uniform + epochs_best)
-    raise ValueError(f"unknown method {method!r}")
+    b = scale.budget
+    k, n = method.num_samples(scale), method.num_rounds(scale)
+    first = k * b(method.first) + b(method.extend_first)
+    if method.evolve:
+        per = k * (method.evaluations * b(method.search_epochs) + b(method.post))
+    else:
+        per = k * b(method.first)
+    return first + (n - 1) * (per + b(method.extend))
+
+
+def sequential_epochs(method: MethodConfig, scale: ScaleConfig) -> int:
+    """Epochs the final policy trains in sequence, if every batch's winner becomes the best.
+
+    Batch 0's winner: ``first + extend_first``; each later batch adds, for an evolved winner,
+    its best alpha's ``search_epochs`` + ``post`` + ``extend`` (without ``evolve`` the winner
+    starts from scratch: the last batch's ``first + extend`` alone).
+    """
+    b = scale.budget
+    n = method.num_rounds(scale)
+    if n == 1:
+        return b(method.first) + b(method.extend_first)
+    if not method.evolve:
+        return b(method.first) + b(method.extend)
+    trial = b(method.search_epochs) if method.evaluations else 0
+    return b(method.first) + b(method.extend_first) + (n - 1) * (
+        trial + b(method.post) + b(method.extend)
+    )
 
 
 def tts_ratio(epochs: int, eureka_epochs: int) -> float:

@@ -1,5 +1,6 @@
 """End-to-end smoke runs of ``python -m roska.main`` (torchrl sota-CI style: tiny budgets)."""
 
+import dataclasses
 import json
 import os
 import subprocess
@@ -8,7 +9,10 @@ from pathlib import Path
 
 import pytest
 
+from roska.records import Summary
+
 ROOT = Path(__file__).resolve().parents[1]
+SUMMARY_KEYS = {f.name for f in dataclasses.fields(Summary)}
 
 
 def _run(*overrides, cwd):
@@ -33,6 +37,7 @@ def test_default_main_job_is_roska_and_runs_at_smoke_scale(tmp_path):
     assert "ant roska scale=smoke" in p.stdout and "MTS = " in p.stdout
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["method"] == "roska" and summary["batches"] == 2
+    assert set(summary) == SUMMARY_KEYS
     assert (tmp_path / "best" / "reward.py").exists()
     # resume on a finished run loads everything and reports the same result
     q = _run(f"resume={tmp_path}", "progress=false", f"hydra.run.dir={tmp_path}/again", cwd=ROOT)
@@ -50,13 +55,48 @@ def test_smoke_run_prints_mts_and_writes_records(tmp_path, task, method):
     assert p.returncode == 0, p.stderr[-3000:]
     assert "MTS = " in p.stdout
     summary = json.loads((run_dir / "summary.json").read_text())
+    assert set(summary) == SUMMARY_KEYS  # the same shape as a co-evolution run's
     assert summary["task"] == task and summary["method"] == method
-    assert summary["epochs"] == 4 and summary["frames"] == 4 * 16 * 32
-    lines = (run_dir / "records.jsonl").read_text().splitlines()
-    assert len(lines) == 4
-    assert summary["mts"] == pytest.approx(max(json.loads(x)["task_score"] for x in lines))
-    assert (run_dir / "policy.pt").exists() and (run_dir / "config.yaml").exists()
-    assert (run_dir / "logs" / "scalars" / "task_score.csv").exists()
+    assert summary["tts_epochs"] == 4 and summary["tts_frames"] == 4 * 16 * 32
+    job = json.loads((run_dir / "jobs" / f"b00_{method}" / "result.json").read_text())
+    assert len(job["records"]) == 4
+    assert summary["mts"] == pytest.approx(max(r["task_score"] for r in job["records"]))
+    assert (run_dir / "best" / "policy.pt").exists() and (run_dir / "config.yaml").exists()
+    assert (run_dir / "jobs" / f"b00_{method}" / "logs" / "scalars" / "task_score.csv").exists()
+
+
+USER_METHOD = """\
+# a method row that lives outside the package: Eureka's loop with a winner extension
+name: my_eureka_plus
+rewards: designer
+first: eureka
+evolve: false
+search: none
+post: none
+extend_first: init
+extend: init
+feedback: winner
+dynamic_population: false
+rounds: 2
+samples: 1
+"""
+
+
+def test_a_method_defined_outside_the_package_runs(tmp_path):
+    conf = tmp_path / "myconf"
+    (conf / "method").mkdir(parents=True)
+    (conf / "method" / "my_eureka_plus.yaml").write_text(USER_METHOD)
+    run_dir = tmp_path / "run"
+    p = _run(
+        f"hydra.searchpath=[file://{conf}]", "method=my_eureka_plus", "scale=smoke",
+        "progress=false", f"hydra.run.dir={run_dir}", cwd=tmp_path,
+    )
+    assert p.returncode == 0, p.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    # 2 batches x 1 candidate x T_eureka (4) + 2 winner extensions of T_init (2)
+    assert summary["method"] == "my_eureka_plus"
+    assert summary["tts_epochs"] == summary["planned_tts_epochs"] == 2 * 4 + 2 * 2
+    assert (run_dir / "jobs" / "b01_winner" / "result.json").exists()
 
 
 def test_multirun_sweeps_seeds(tmp_path):
@@ -76,7 +116,8 @@ def test_multirun_sweeps_seeds(tmp_path):
         ("ppo.lrr=1", "Key 'lrr' not in 'PPOConfig'"),
         ("scale.num_envs=0", "scale.num_envs: must be >= 1"),
         ("ppo.gamma=2.0", "ppo.gamma: must be in (0, 1]"),
-        ("method.name=foo", "method.name: must be one of"),
+        ("method.search=foo", "method.search: must be scbo, uniform, fixed or none"),
+        ("method.first=foo", "method.first: budget 'foo'"),
         ("llm=openai", "OPENAI_API_KEY"),
         ("task.name=antt", "unknown task 'antt'"),
         ("method.alpha=1.5", "method.alpha: must be in [0, 1]"),

@@ -13,9 +13,21 @@ from pathlib import Path
 
 import pytest
 
+from roska.records import (
+    BatchRecord,
+    BestEntry,
+    CandidateRecord,
+    CandidatesFile,
+    JobResult,
+    LLMUsage,
+    RewardSpec,
+    RoundsFile,
+    SearchRecord,
+    Summary,
+)
 from roska.report import best_so_far_curve, build_report, find_runs, load_run
 from roska.report.__main__ import main as report_main
-from roska.report.tables import fmt_mean_std, mean_std
+from roska.report.tables import fmt_mean_ci, fmt_mean_std, mean_ci, mean_std, paired_differences
 
 ROOT = Path(__file__).resolve().parents[1]
 FPE = 512
@@ -40,20 +52,34 @@ def _write(path, obj):
     path.write_text(json.dumps(obj, indent=1))
 
 
-def _baseline(root, method, seed, mts):
+def _llm(calls):
+    return LLMUsage(calls=calls, replies=5 if calls else 0, prompt_tokens=1000 if calls else 0,
+                    completion_tokens=500 if calls else 0, cost_usd=0.0123 if calls else 0.0)
+
+
+def _baseline(root, method, seed, mts, extra_records=()):
+    """A baseline's run directory, as ``method=human|sparse`` writes it: one batch, one job."""
     d = root / f"ant_{method}_smoke_seed{seed}_0"
     d.mkdir(parents=True)
-    recs = _records(_ramp(4, mts))
-    (d / "records.jsonl").write_text("".join(json.dumps(r) + "\n" for r in recs))
-    _write(d / "summary.json", {
-        "task": "ant", "method": method, "scale": "smoke", "seed": seed, "mts": mts, "epochs": 4,
-        "frames": 4 * FPE, "frames_per_epoch": FPE, "wall_s": 1.5, "best_checkpoint": "policy.pt",
-    })
+    recs = _records(_ramp(4, mts)) + list(extra_records)
+    key = f"b00_{method}"
+    spec = RewardSpec("builtin", method)
+    JobResult(key=key, records=recs, state_path=f"{OLD}/jobs/{key}/state.pt", epochs=4,
+              frames=4 * FPE).save(d / "jobs" / key / "result.json")
+    cand = CandidateRecord(0, 0, method, "ok", reward=spec, score=mts, epochs=4, frames=4 * FPE,
+                           job=key)
+    RoundsFile(batches=[BatchRecord(0, 0, [cand], "new best", method, mts, None, method)]).save(
+        d / "rounds.json")
+    Summary(task="ant", method=method, scale="smoke", seed=seed, mts=mts, tts_epochs=4,
+            tts_frames=4 * FPE, planned_tts_epochs=4, frames_per_epoch=FPE, batches=1,
+            candidates=1, best_checkpoint=f"{OLD}/best/policy.pt",
+            best_history=[BestEntry(0, mts, None, method)], llm=_llm(0), wall_s=1.5,
+            ).save(d / "summary.json")
     return d
 
 
 class _CoRun:
-    """Writes a co-evolution run directory: candidates, jobs, rounds.json, summary.json."""
+    """Writes a co-evolution run directory through roska.records, as the orchestrator does."""
 
     def __init__(self, root, method, seed):
         self.d = root / f"ant_{method}_smoke_seed{seed}_0"
@@ -70,32 +96,32 @@ class _CoRun:
         return f"{OLD}/{rel}"
 
     def job(self, key, records, epochs, search=None, status="ok"):
-        _write(self.d / "jobs" / key / "result.json", {
-            "key": key, "status": status, "reason": "", "records": records, "search": search,
-            "state_path": f"{OLD}/jobs/{key}/state.pt", "epochs": epochs, "frames": epochs * FPE,
-        })
+        JobResult(key=key, status=status, records=records,
+                  search=None if search is None else SearchRecord.from_json(search),
+                  state_path=f"{OLD}/jobs/{key}/state.pt", epochs=epochs,
+                  frames=epochs * FPE).save(self.d / "jobs" / key / "result.json")
 
     def batch(self, b, cands, winner_ext=None):
         """``cands``: (k, weight, records, epochs, search) or (k, weight, error) for failures."""
         entries = []
         for c in cands:
+            name = f"reward_b{b:02d}_a0_k{c[0]}"
             if len(c) == 3:
                 k, weight, err = c
-                entries.append({"batch": b, "index": k, "name": f"reward_b{b:02d}_a0_k{k}",
-                                "status": "compile_error", "error": err,
-                                "code_path": self.code(b, k, weight), "score": float("nan"),
-                                "epochs": 0, "frames": 0, "search": None, "job": None})
+                entries.append(CandidateRecord(b, k, name, "compile_error", error=err,
+                                               code_path=self.code(b, k, weight)))
                 continue
             k, weight, recs, epochs, search = c
-            key = f"b{b:02d}_reward_b{b:02d}_a0_k{k}"
+            key = f"b{b:02d}_{name}"
             self.job(key, recs, epochs, search)
-            entries.append({"batch": b, "index": k, "name": f"reward_b{b:02d}_a0_k{k}",
-                            "status": "ok", "error": "", "code_path": self.code(b, k, weight),
-                            "score": max(r["task_score"] for r in recs), "epochs": epochs,
-                            "frames": epochs * FPE, "search": search, "job": key})
-        ok = [e for e in entries if e["status"] == "ok"]
-        win = max(ok, key=lambda e: e["score"])
-        score = win["score"]
+            entries.append(CandidateRecord(
+                b, k, name, "ok", reward=RewardSpec("code", name, None),
+                code_path=self.code(b, k, weight), score=max(r["task_score"] for r in recs),
+                epochs=epochs, frames=epochs * FPE,
+                search=None if search is None else SearchRecord.from_json(search), job=key))
+        ok = [e for e in entries if e.status == "ok"]
+        win = max(ok, key=lambda e: e.score)
+        score = win.score
         if winner_ext is not None:
             self.job(f"b{b:02d}_winner", winner_ext, len(winner_ext))
             score = max(score, max(r["task_score"] for r in winner_ext))
@@ -103,30 +129,27 @@ class _CoRun:
         new = before is None or score > before
         if new:
             self.best = score
-            self.best_code = win["code_path"]
-        self.rounds.append({
-            "batch": b, "dp_round": 0, "candidates": entries, "winner": win["name"],
-            "winner_score": score, "best_score_before": before,
-            "outcome": "new best" if new else "no improvement: dynamic population asks again",
-            "feedback_from": Path(self.best_code).stem,
-        })
-        self.history.append({"batch": b, "score": self.best, "code": self.best_code})
+            self.best_code = win.code_path
+            self.best_name = win.name
+        self.rounds.append(BatchRecord(
+            b, 0, entries, "new best" if new else "no improvement: dynamic population asks again",
+            win.name, score, before, self.best_name))
+        self.history.append(BestEntry(b, self.best, self.best_code, self.best_name))
 
-    def finish(self, tts):
-        cands = [c for e in self.rounds for c in e["candidates"]]
-        _write(self.d / "rounds.json", self.rounds)
-        _write(self.d / "candidates.json", cands)
-        _write(self.d / "summary.json", {
-            "task": "ant", "method": self.method, "scale": "smoke", "seed": self.seed,
-            "mts": self.best, "tts_epochs": tts, "tts_frames": tts * FPE, "frames_per_epoch": FPE,
-            "batches": len(self.rounds), "candidates": len(cands),
-            "failed_candidates": sum(c["status"] != "ok" for c in cands),
-            "best_batch": self.rounds[-1]["batch"], "best_reward": f"{OLD}/best/reward.py",
-            "best_checkpoint": f"{OLD}/best/policy.pt", "best_history": self.history,
-            "llm": {"calls": 2, "replies": 5, "prompt_tokens": 1000, "completion_tokens": 500,
-                    "cost_usd": 0.0123, "cached_replies": 0},
-            "wall_s": 12.0,
-        })
+    def finish(self, tts, eval_score=float("nan"), sequential=0):
+        cands = [c for e in self.rounds for c in e.candidates]
+        RoundsFile(batches=self.rounds).save(self.d / "rounds.json")
+        CandidatesFile(candidates=cands).save(self.d / "candidates.json")
+        Summary(
+            task="ant", method=self.method, scale="smoke", seed=self.seed, mts=self.best,
+            tts_epochs=tts, tts_frames=tts * FPE, planned_tts_epochs=tts, frames_per_epoch=FPE,
+            batches=len(self.rounds), candidates=len(cands),
+            failed_candidates=sum(c.status != "ok" for c in cands),
+            best_batch=self.rounds[-1].batch, best_reward=f"{OLD}/best/reward.py",
+            best_checkpoint=f"{OLD}/best/policy.pt", best_history=self.history, llm=_llm(2),
+            eval_score=eval_score, eval_ci95=[eval_score - 0.1, eval_score + 0.1],
+            eval_episodes=64, sequential_epochs=sequential, wall_s=12.0,
+        ).save(self.d / "summary.json")
         return self.d
 
 
@@ -137,7 +160,7 @@ def _eureka(root, seed, mts):
                   (1, 1.5, _records(_ramp(25, mts / 2)), 25, None)])
     run.batch(1, [(0, 2.0, _records(_ramp(25, mts)), 25, None),
                   (1, 2.5, _records(_ramp(25, mts / 3)), 25, None)])
-    return run.finish(100)
+    return run.finish(100, eval_score=mts - 0.5, sequential=25)
 
 
 def _search(best_score, gp):
@@ -166,7 +189,7 @@ def _roska(root, seed, gp=True):
                   (1, 2.5, _records(_ramp(5, 3.0) + _ramp(5, 3.2)), 20, _search(3.0, gp)),
                   (2, 3.0, "SyntaxError: invalid syntax | here\n  line 3")],
               winner_ext=_records(_ramp(20, 5.0), start=10))
-    return run.finish(89)
+    return run.finish(89, eval_score=4.0, sequential=69)
 
 
 @pytest.fixture
@@ -198,20 +221,39 @@ def test_mean_and_sample_std():
     assert fmt_mean_std(*mean_std([0.0007, 0.0021]), show_n=False) == "0.0014 ± 0.0010"
 
 
+def test_t_intervals_and_paired_differences_by_hand():
+    # mean 2, std 1, t(0.975, df=2) = 4.3027: half-width 4.3027 / sqrt(3) = 2.484
+    assert fmt_mean_ci(*mean_ci([1.0, 2.0, 3.0])) == "2.00 ± 2.48 (n=3)"
+    # n = 2: t(0.975, 1) = 12.706, std sqrt(2): half-width 12.706
+    assert fmt_mean_ci(*mean_ci([1.0, 3.0])) == "2.00 ± 12.71 (n=2, anecdotal)"
+    assert fmt_mean_ci(*mean_ci([0.25])) == "0.25 (n=1, anecdotal)"
+    assert fmt_mean_ci(*mean_ci([])) == "—"
+    # paired by seed: only seeds both have, finite
+    a = {0: 5.0, 1: 5.0, 2: 1.0, 3: float("nan")}
+    b = {0: 2.0, 1: 4.0, 3: 1.0, 4: 0.0}
+    assert paired_differences(a, b) == [3.0, 1.0]
+
+
 def test_report_tables_hns_diffs_and_plots(sweep, tmp_path):
     out = tmp_path / "rep"
     md_path = build_report([sweep], out)
     assert md_path == out / "report.md"
     md = md_path.read_text()
     # Table 1: mean ± sample std (ddof=1) over seeds
-    assert "| human | 2.00 ± 1.41 (n=2) |" in md
-    assert "| sparse | 0.00 ± 0.00 (n=2) |" in md
-    assert "| eureka | 3.00 ± 1.41 (n=2) |" in md
-    assert "| roska | 5.00 ± 0.00 (n=2) |" in md
-    assert "### scale=smoke" in md
-    # Table 3: TTS ratio to Eureka's mean TTS
-    assert "| ant | roska | 2 | 89 | 45,568 | 0.89 | 5.00 ± 0.00 |" in md
-    assert "| ant | eureka | 2 | 100 | 51,200 | 1.00 | 3.00 ± 1.41 |" in md
+    # Table 1: mean ± 95% t-interval over seeds (2 seeds: t = 12.706, marked anecdotal)
+    mts = md[md.index("### MTS, scale=smoke"):md.index("### held-out evaluation")]
+    assert "| human | 2.00 ± 12.71 (n=2, anecdotal) |" in mts
+    assert "| sparse | 0.00 ± 0.00 (n=2, anecdotal) |" in mts
+    assert "| eureka | 3.00 ± 12.71 (n=2, anecdotal) |" in mts
+    assert "| roska | 5.00 ± 0.00 (n=2, anecdotal) |" in mts
+    ev = md[md.index("### held-out evaluation, scale=smoke"):md.index("## Paired")]
+    assert "| eureka | 2.50 ± 12.71 (n=2, anecdotal) |" in ev and "| human | — |" in ev
+    # paired by seed: roska - eureka = (5 - 2, 5 - 4) in MTS, (4 - 1.5, 4 - 3.5) in evaluation
+    assert "| ant | smoke | roska − eureka | 2.00 ± 12.71 (n=2, anecdotal) | " \
+        "1.50 ± 12.71 (n=2, anecdotal) |" in md
+    # Table 3: TTS ratio to Eureka's mean TTS, sequential epochs, MTS and evaluation
+    assert "| ant | roska | 2 | 89 | 45,568 | 0.89 | 69 | 5.00 ± 0.00 | 4.00 ± 0.00 |" in md
+    assert "| ant | eureka | 2 | 100 | 51,200 | 1.00 | 25 | 3.00 ± 12.71 | 2.50 ± 12.71 |" in md
     # HNS of the mean MTS: roska (5 - 0) / |2 - 0| = 2.5, eureka 1.5
     hns = md[md.index("## HNS"):md.index("## Best score")]
     assert "| roska | 2.50 |" in hns and "| eureka | 1.50 |" in hns and "| human | 1.00 |" in hns
@@ -254,9 +296,7 @@ def test_inconsistent_and_partial_runs_are_reported_not_fatal(tmp_path):
     (bad / "rounds" / "b01" / "ask0" / "reward_b01_a0_k0.py").unlink()  # a lost best reward
     norounds = _eureka(root / "x", 0, 1.0)
     (norounds / "rounds.json").unlink()
-    dup = _baseline(root, "human", 0, 1.0)
-    with (dup / "records.jsonl").open("a") as f:  # a second run appended to the same file
-        f.write(json.dumps(_records([0.5])[0]) + "\n")
+    _baseline(root, "human", 0, 1.0, extra_records=_records([0.5]))  # 5 records, 4 epochs
     other = _roska(root, 1)
     for d, evals in ((bad, 12), (other, 3)):
         (d / "config.yaml").write_text(f"seed: 0\nmethod:\n  name: roska\n  bo_evaluations: {evals}\n")
@@ -265,7 +305,7 @@ def test_inconsistent_and_partial_runs_are_reported_not_fatal(tmp_path):
     assert any("tts_epochs" in n for n in run.notes)
     md = build_report([root], tmp_path / "rep").read_text()
     assert "Notes on the records" in md
-    assert "`rounds.json` missing" in md and "5 records but the summary says 4 epochs" in md
+    assert "`rounds.json` missing" in md and "5 records for 4 epochs" in md
     assert "not found" in md and "no diff, a file is missing" in md
     assert "ant (scale=smoke): not computed, no sparse runs" in md
     assert "`method.bo_evaluations` differs: 12 vs 3" in md
@@ -312,8 +352,8 @@ def test_report_on_a_real_smoke_run(tmp_path):
     assert md_path == tmp_path / "rep" / "report.md"
     md = md_path.read_text()
     summary = json.loads((run_dir / "summary.json").read_text())
-    assert f"| {summary['mts']:.2f} (n=1) |" in md
-    for section in ("## MTS (Table 1)", "## TTS (Table 3)", "## HNS", "## Best score",
+    assert f"| {summary['mts']:.2f} (n=1, anecdotal) |" in md
+    for section in ("## MTS and held-out evaluation (Table 1)", "## TTS (Table 3)", "## HNS", "## Best score",
                     "## Fusion-ratio searches", "## Reward evolution"):
         assert section in md
     assert _is_png(tmp_path / "rep" / "curves_ant.png")
@@ -322,3 +362,13 @@ def test_report_on_a_real_smoke_run(tmp_path):
     assert best_so_far_curve(run).total_epochs == summary["tts_epochs"]
     assert math.isclose(max(best_so_far_curve(run).y), summary["mts"])
     assert "Notes on the records" not in md, md[md.index("Notes"):][:2000]
+
+
+def test_hns_when_the_human_reward_is_below_the_sparse_one(tmp_path):
+    _baseline(tmp_path / "r", "human", 0, 0.5)
+    _baseline(tmp_path / "r", "sparse", 0, 1.0)
+    md = build_report([tmp_path / "r"], tmp_path / "rep").read_text()
+    hns = md[md.index("## HNS"):]
+    # (0.5 - 1.0) / |0.5 - 1.0| = -1: the text must not call it the human level of +1
+    assert "| human | -1.00 |" in hns
+    assert "human reward's MTS (0.50) is below the sparse reward's (1.00): human reads −1" in hns

@@ -11,3 +11,4 @@ epochs_post: 300
 epochs_uniform: 500
 rounds: 5
 samples: 6
+eval_episodes: 64

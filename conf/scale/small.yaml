@@ -13,3 +13,4 @@ epochs_post: 15
 epochs_uniform: 25
 rounds: 5
 samples: 6
+eval_episodes: 64

@@ -10,3 +10,4 @@ epochs_post: 1
 epochs_uniform: 2
 rounds: 2
 samples: 2
+eval_episodes: 8

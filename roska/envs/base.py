@@ -9,7 +9,12 @@ Each step yields, besides the observation,
 * the **reward-input state** (:attr:`BatchedTask.reward_state`): named batched tensors with the
   names and layouts of IsaacGymEnvs' attributes for the task, the only inputs a reward function
   may take (their specs are :attr:`BatchedTask.reward_state_spec`);
-* the **task score** (the paper's sparse fitness ``F``, Table 4), per copy and step;
+* the **task score** (the paper's fitness ``F``, Table 4), per copy and step, on the scale of
+  the paper's MTS: its mean over all copies and steps of an epoch is that epoch's score. For
+  most tasks it is a per-step quantity (:meth:`BatchedTask._task_score`); tasks whose fitness
+  is judged per episode (drawer opened, goals reached) report a statistic of the episodes
+  finished so far instead (:meth:`BatchedTask._episode_score`), updated on the step an
+  episode ends, before the adapter resets the copy;
 * the **human reward**: a port of IsaacGymEnvs' hand-designed reward, ``(total, {name: term})``.
 """
 
@@ -63,12 +68,16 @@ class StepOutput:
 
     Attributes:
         observation: ``[N, obs_dim]``.
-        task_score: ``[N]`` the sparse fitness of this step.
+        task_score: ``[N]`` the task score (fitness) reported on this step.
         terminated: ``[N]`` bool, the episode ended (fall, object dropped, unstable sim).
         truncated: ``[N]`` bool, the time limit was reached.
         human_reward: ``[N]`` the human-designed reward.
         human_terms: ``{name: [N]}`` its terms.
         unstable: ``[N]`` bool, the simulation diverged (also counted as terminated).
+        step_score: ``[N]`` the per-step score of this step's state (:meth:`_task_score`):
+            the same as ``task_score`` for tasks scored per step; for tasks scored per episode,
+            the per-step signal (drawer open, goals reached so far) the sparse baseline
+            trains on.
     """
 
     observation: torch.Tensor
@@ -78,6 +87,11 @@ class StepOutput:
     human_reward: torch.Tensor
     human_terms: dict[str, torch.Tensor]
     unstable: torch.Tensor
+    step_score: torch.Tensor | None = None
+
+    def __post_init__(self) -> None:
+        if self.step_score is None:
+            self.step_score = self.task_score
 
 
 class BatchedTask:
@@ -98,6 +112,10 @@ class BatchedTask:
     name: ClassVar[str] = ""
     #: the task in plain words (Table 4's task description)
     description: ClassVar[str] = ""
+    #: an episode's fitness in a held-out evaluation: ``"mean"`` of its per-step scores (tasks
+    #: scored per step) or its ``"last"`` step's score (tasks scored per episode: success at the
+    #: end, goals reached)
+    episode_fitness: ClassVar[str] = "mean"
     #: attribute names of :attr:`reward_state` and their layouts (filled per instance)
     reward_state_spec: dict[str, FieldSpec]
 
@@ -163,7 +181,21 @@ class BatchedTask:
         raise NotImplementedError
 
     def _task_score(self) -> torch.Tensor:
+        """The per-step score ``[N]`` of the current state (0 is substituted where unstable)."""
         raise NotImplementedError
+
+    def _episode_score(self, step_score: torch.Tensor, done: torch.Tensor) -> torch.Tensor:
+        """The task score ``[N]`` to report, from this step's per-step score and episode ends.
+
+        Called once per step, after :meth:`_task_score`, with ``done [N]`` (bool: terminated,
+        unstable or truncated on this step) while the finished episodes' state is still in
+        place (the adapters reset those copies afterwards). Tasks scored per episode keep their
+        statistic here; the default reports the per-step score itself.
+        """
+        return step_score
+
+    def _reset_episode_scores(self) -> None:
+        """Clear the per-episode score statistic (called on a reset of all copies only)."""
 
     def _terminated(self) -> torch.Tensor:
         raise NotImplementedError
@@ -197,11 +229,16 @@ class BatchedTask:
         self._rngs = [np.random.default_rng(c) for c in children]
 
     def reset(self, ids: torch.Tensor | np.ndarray | None = None, seed: int | None = None) -> torch.Tensor:
-        """Reset copies ``ids`` (all when ``None``) and return the whole observation ``[N, obs]``."""
+        """Reset copies ``ids`` (all when ``None``) and return the whole observation ``[N, obs]``.
+
+        A reset of all copies (``ids=None``) starts the per-episode score statistic afresh; a
+        reset of some copies (a mask or indices, as the adapters pass) keeps it.
+        """
         if seed is not None:
             self.seed(seed)
         if ids is None:
             idx = np.arange(self.num_envs)
+            self._reset_episode_scores()
         else:
             arr = ids.numpy() if isinstance(ids, torch.Tensor) else np.asarray(ids)
             idx = np.flatnonzero(arr) if arr.dtype == bool else np.unique(arr.astype(np.int64))
@@ -254,10 +291,12 @@ class BatchedTask:
             total, terms = torch.zeros(self.num_envs), {}
         truncated = (self.progress_buf >= self.max_episode_steps) & ~terminated
         score = self._task_score()
-        score = torch.where(unstable, torch.zeros_like(score), score)
+        step_score = torch.where(unstable, torch.zeros_like(score), score)
+        score = self._episode_score(step_score, terminated | truncated)
         return StepOutput(
             observation=self._observation(),
             task_score=score,
+            step_score=step_score,
             terminated=terminated,
             truncated=truncated,
             human_reward=total,

@@ -6,7 +6,17 @@ position actuators, loaded from the installed package, none of its env classes);
 roska's own (``envs_assets/cabinet.xml``: two drawers above two doors, attached with
 ``mujoco.MjSpec``). As in IsaacGym, the Franka stands at ``(1, 0, 0)`` facing ``-x``, its links
 feel no gravity (gravity compensation), and the episode ends when the top drawer is open by more
-than 0.39 m (the task score is then 1) or after 500 steps.
+than 0.39 m or after 500 steps.
+
+**Task score** (after Eureka's success-rate fitness for FrankaCabinet, its
+``consecutive_successes``): each copy reports the success of its most recently finished
+episode (1 if the episode ended with the top drawer open by more than 0.39 m, else 0), set on
+the step the episode ends and held until its next episode ends; 0 before the copy's first
+episode ends. An episode that ends at the time limit or in an unstable simulation is a failure.
+An epoch's mean task score is thus, averaged over the epoch's steps, the fraction of copies
+whose last finished episode succeeded: a policy that opens the drawer in every episode tends to
+1, one that never does reads 0. The per-step indicator ``1[drawer_top > 0.39]`` (true on one
+step per successful episode, the step that ends it) is :meth:`FrankaCabinetTask._task_score`.
 
 Actions in ``[-1, 1]`` are IsaacGym's relative joint targets:
 ``target += speed_scale * dt * action * action_scale`` (speed scale 1 for the arm joints, 0.1 for
@@ -54,7 +64,7 @@ FRANKA_SOURCE = '''\
 # World frame: z is up; the cabinet's front faces +x, the Franka stands at x = 1 facing -x, so
 # the top drawer opens towards the robot along +x. The goal is to pull the top drawer open.
 # cabinet_dof_pos[:, 3] is the top drawer's opening in metres (0 closed, 0.4 fully open); the
-# episode ends when it exceeds 0.39 (success) or after {T} steps. One env step lasts self.dt s.
+# episode ends when it exceeds 0.39 or after {T} steps. One env step lasts self.dt s.
 # Attributes a reward function may take as arguments (N = number of copies):
 #   self.franka_grasp_pos      # [N, 3]  point between the gripper's finger pads, m
 #   self.franka_grasp_rot      # [N, 4]  orientation of the gripper frame, quat xyzw
@@ -105,10 +115,16 @@ class FrankaCabinetTask(BatchedTask):
         finger_dist_reward_scale, action_penalty_scale: IsaacGym's reward weights
             (2.0, 0.5, 0.25, 7.5, 5.0, 0.01).
         dist_x_offset: IsaacGym's ``distX_offset`` (0.04 m).
-        success_opening: the drawer opening (m) that ends the episode with a task score of 1.
+        success_opening: the drawer opening (m) that ends the episode as a success (0.39).
+
+    Attributes:
+        last_episode_success: ``[N]`` float, the task score: 1 where the copy's most recently
+            finished episode ended with the drawer open beyond ``success_opening``, 0 where it
+            ended otherwise (time limit, unstable simulation) or has not ended yet.
     """
 
     name = "franka_cabinet"
+    episode_fitness = "last"
     description = "To open the cabinet door"
     render_camera = "roska_view"
 
@@ -190,6 +206,7 @@ class FrankaCabinetTask(BatchedTask):
         self.dof_vel = z(N, self.D)
         self.actions = z(N, self.D)
         self.obs_buf = z(N, self.observation_dim)
+        self.last_episode_success = z(N)
         self._targets = self._default.repeat(N, 1)
         self.reward_state_spec = self._make_spec()
         self.reset()
@@ -334,8 +351,21 @@ class FrankaCabinetTask(BatchedTask):
         return self.obs_buf
 
     def _task_score(self) -> torch.Tensor:
-        # Table 4: 1[cabinet_pos > 0.39], the top drawer's opening
+        """Per-step success indicator ``[N]``: ``1[cabinet_dof_pos[:, 3] > success_opening]``."""
         return (self.cabinet_dof_pos[:, 3] > self.success_opening).float()
+
+    def _episode_score(self, step_score: torch.Tensor, done: torch.Tensor) -> torch.Tensor:
+        """Hold each copy's success of its last finished episode; see the module docstring.
+
+        On the step an episode ends, ``step_score`` is its success: 1 only when it terminated by
+        opening the drawer (a truncated episode has the drawer at most at ``success_opening``;
+        an unstable copy's score was set to 0 by :meth:`step`).
+        """
+        self.last_episode_success = torch.where(done, step_score, self.last_episode_success)
+        return self.last_episode_success.clone()
+
+    def _reset_episode_scores(self) -> None:
+        self.last_episode_success = torch.zeros(self.num_envs)
 
     def _terminated(self) -> torch.Tensor:
         return self.cabinet_dof_pos[:, 3] > self.success_opening

@@ -5,7 +5,7 @@
   (``AutoresetMode.SAME_STEP``: the final observation is in ``infos["final_obs"]``).
 * :class:`SingleTaskEnv`: ``gymnasium.make(id, render_mode="rgb_array")``, one copy that renders.
 
-Both return the human reward as ``reward`` (``reward="task_score"`` for the sparse fitness) and
+Both return the human reward as ``reward`` (``reward="task_score"`` for the sparse fitness, the per-step ``step_score``) and
 put the task score, the reward terms and the reward-input state in ``infos``.
 """
 
@@ -78,7 +78,7 @@ class BatchedVectorEnv(gymnasium.vector.VectorEnv):
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         out = self.task.step(torch.as_tensor(np.asarray(actions), dtype=torch.float32))
-        reward = out.human_reward if self.reward == "human" else out.task_score
+        reward = out.human_reward if self.reward == "human" else out.step_score
         infos: dict[str, Any] = {
             "task_score": out.task_score.numpy().copy(),
             "reward_terms": {k: v.numpy().copy() for k, v in out.human_terms.items()},
@@ -146,7 +146,7 @@ class SingleTaskEnv(gymnasium.Env):
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         out = self.task.step(torch.as_tensor(np.asarray(action), dtype=torch.float32)[None])
-        reward = out.human_reward if self.reward == "human" else out.task_score
+        reward = out.human_reward if self.reward == "human" else out.step_score
         info = {
             "task_score": float(out.task_score[0]),
             "reward_terms": {k: float(v[0]) for k, v in out.human_terms.items()},

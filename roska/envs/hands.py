@@ -8,6 +8,16 @@ increments and a new goal is drawn before the next physics step (IsaacGym's ``re
 The episode ends when the cube falls (farther than ``fall_dist`` from the goal position, which
 sits where the cube rests in the hand; IsaacGym's criterion) or at the time limit.
 
+**Task score** (IsaacGymEnvs' and Eureka's ``consecutive_successes``): an exponential running
+average, over the batch, of the success counts of finished episodes. On each step on which
+``k > 0`` episodes end (fall, time limit or unstable simulation), with ``S`` the sum of those
+episodes' final success counts (an unstable copy's counts 0),
+``consecutive_successes = av_factor * S / k + (1 - av_factor) * consecutive_successes``
+(``av_factor`` 0.1; 0 after a reset of all copies); on other steps it is unchanged. Every copy
+reports this one value, so an epoch's mean task score is the running average's mean over the
+epoch's steps. The per-episode counter ``successes`` (goals reached so far) is the per-step
+quantity, :meth:`HandTask._task_score`.
+
 Models:
 
 * ``shadow_hand``: gymnasium-robotics' Shadow Dexterous Hand (``hand/manipulate_block.xml``,
@@ -136,8 +146,8 @@ HAND_SOURCE = '''\
 # Quaternions are (x, y, z, w) as in IsaacGym. World frame: z is up{palm}. All positions,
 # orientations and velocities below are in the world frame. One env step lasts self.dt seconds.
 # A new random goal orientation is drawn whenever the cube reaches the current one (rotation
-# distance {cmp} {tol} rad, a success); the episode ends when the cube falls (farther than {fall} m
-# from self.goal_pos) or after {T} steps. The rotation distance (rad) between the cube and the goal:
+# distance {cmp} {tol} rad); the episode ends when the cube falls (farther than {fall} m from
+# self.goal_pos) or after {T} steps. The rotation distance (rad) between the cube and the goal:
 #   quat_diff = quat_mul(self.object_rot, quat_conjugate(self.goal_rot))
 #   rot_dist = 2.0 * torch.asin(torch.clamp(torch.norm(quat_diff[:, 0:3], p=2, dim=-1), max=1.0))
 # with quat_mul(a, b) the Hamilton product of xyzw quaternions and quat_conjugate(q) = (-x, -y, -z, w)
@@ -159,7 +169,7 @@ HAND_SOURCE = '''\
 #   self.dof_limits_lower   # [{D}]  joint lower limits
 #   self.dof_limits_upper   # [{D}]  joint upper limits{sensor_line}
 #   self.actions            # [N, {A}]  this step's actions in [-1, 1] (position targets of the actuated joints)
-#   self.successes          # [N]  goals reached so far in this episode (the task score), float
+#   self.successes          # [N]  goals reached so far in this episode, float
 #   self.reset_goal_buf     # [N]  1 where the goal was reached this step (a new goal follows), int64
 #   self.progress_buf       # [N]  steps since the episode began, int64
 #   self.dt                 # float  seconds per env step
@@ -201,14 +211,21 @@ class HandTask(BatchedTask):
         act_moving_average: ``target = a * new + (1 - a) * previous`` (``1``: no smoothing).
         vel_obs_scale: scale of velocities in the observation (``0.2``).
         force_torque_obs_scale: scale of forces and torques in the observation (``10``).
+        av_factor: weight of the newest finished episodes in the running average
+            ``consecutive_successes`` (IsaacGym's ``averFactor``, ``0.1``), in ``(0, 1]``.
+
+    Attributes:
+        consecutive_successes: the task score, a Python float: the running average of the
+            final success counts of finished episodes (see the module docstring).
     """
 
     #: bodies whose state is ``fingertip_state`` (IsaacGym's fingertip handles), in order
     fingertips: ClassVar[tuple[str, ...]] = ()
     #: the observation includes fingertip states and force-torque sensors (IsaacGym's ShadowHand)
     fingertip_obs: ClassVar[bool] = False
-    #: the task score counts ``rot_dist < tol`` (True, Table 4's ShadowHand and AllegroHand) or
-    #: ``rot_dist <= tol`` (False, Table 4's ShadowHand-U)
+    #: a goal counts as reached (``successes``) where ``rot_dist < tol`` (True, Table 4's
+    #: ShadowHand and AllegroHand) or ``rot_dist <= tol`` (False, Table 4's ShadowHand-U)
+    episode_fitness: ClassVar[str] = "last"
     strict_success: ClassVar[bool] = True
     #: where the ghost goal cube is drawn, relative to ``goal_pos`` (world frame)
     goal_displacement: ClassVar[tuple[float, float, float]] = (0.0, 0.0, 0.12)
@@ -244,6 +261,7 @@ class HandTask(BatchedTask):
         act_moving_average: float = 1.0,
         vel_obs_scale: float = 0.2,
         force_torque_obs_scale: float = 10.0,
+        av_factor: float = 0.1,
     ) -> None:
         self.dist_reward_scale = float(dist_reward_scale)
         self.rot_reward_scale = float(rot_reward_scale)
@@ -263,6 +281,10 @@ class HandTask(BatchedTask):
         self.act_moving_average = float(act_moving_average)
         self.vel_obs_scale = float(vel_obs_scale)
         self.force_torque_obs_scale = float(force_torque_obs_scale)
+        if not 0.0 < av_factor <= 1.0:
+            raise ValueError(f"av_factor must lie in (0, 1], got {av_factor}")
+        self.av_factor = float(av_factor)
+        self.consecutive_successes = 0.0
         super().__init__(num_envs, seed, frame_skip, max_episode_steps, nthread)
         self._init_layout()
         self.reward_state_spec = self._make_spec()
@@ -594,8 +616,26 @@ class HandTask(BatchedTask):
         return self.obs_buf
 
     def _task_score(self) -> torch.Tensor:
-        # Table 4: the number of consecutive successes (goals reached in this episode so far).
+        """Per-step quantity ``[N]``: ``successes``, the goals reached so far in the episode."""
         return self.successes
+
+    def _episode_score(self, step_score: torch.Tensor, done: torch.Tensor) -> torch.Tensor:
+        """Update ``consecutive_successes`` with the episodes ending now; report it ``[N]``.
+
+        ``step_score`` holds the ending episodes' final success counts (this step's goal
+        included; 0 for an unstable copy, set by :meth:`step`).
+        """
+        num_resets = int(done.sum())
+        if num_resets > 0:
+            finished = float(step_score[done].double().sum())
+            a = self.av_factor
+            self.consecutive_successes = (
+                a * finished / num_resets + (1.0 - a) * self.consecutive_successes
+            )
+        return torch.full((self.num_envs,), self.consecutive_successes, dtype=torch.float32)
+
+    def _reset_episode_scores(self) -> None:
+        self.consecutive_successes = 0.0
 
     def _terminated(self) -> torch.Tensor:
         return self._goal_dist >= self.fall_dist

@@ -1,41 +1,72 @@
-"""The co-evolution loop (Algorithm 1) and Eureka's loop, on one run directory.
+"""The co-evolution loop (Algorithm 1), run as a method's schedule on one run directory.
 
-Rounds ("batches") ask the designer for K rewards, check and compile them, and train one policy
-per accepted reward through the executor:
+A method is a row of data (:class:`~roska.config.MethodConfig`); this module runs any row and
+never asks for a method by name. Batch by batch:
 
-* ``eureka``: every candidate from scratch for ``epochs_eureka``; the batch's best reward and
-  its measurements are fed back; the output is the best policy over all batches.
-* ``roska`` / ``roska_fixed``: batch 0 trains each candidate from scratch (``epochs_init``), the
-  best gets ``epochs_best_first`` more and becomes ``theta_best``. Each later batch evolves every
-  candidate from ``theta_best`` (alpha search, ``epochs_bo`` per evaluation, then
-  ``epochs_post``); the batch's best gets ``epochs_best`` more and replaces ``theta_best`` only
-  if it beats ``V(theta_best)``. Otherwise the next batch is another population of the same
-  DP-round (same feedback, same ``theta_0``): the dynamic population. ``rounds`` batches in all.
-* ``roska_u``: as the paper's ROSKA-U TTS formula: batch 0 from scratch for ``epochs_eureka``;
-  later candidates are searched uniformly (``epochs_uniform`` per alpha) and each then trained
-  ``epochs_best`` more; the batch's best is compared with ``V(theta_best)``.
+1. **Rewards.** Batch 0 asks the designer for K rewards (or takes the row's built-in reward);
+   later batches ask again with the row's feedback (``theta_best``'s reward and records, or the
+   last winner's), or, for a row that does not revise, train ``R_best`` again. Every reply is
+   checked, compiled and dry-run once; what passed travels to the jobs as a check record.
+2. **Policies.** Each accepted reward trains one policy through the executor: from scratch for
+   ``first`` epochs (batch 0, or rows that do not evolve), or evolved from ``theta_best`` by the
+   row's alpha search (``search_epochs`` per evaluation, then ``post``).
+3. **Selection.** The batch's best candidate trains ``extend_first``/``extend`` more and replaces
+   ``theta_best`` only if its V beats ``V(theta_best)``. With the dynamic population, a batch
+   that does not is another population of the same DP-round (same feedback, same ``theta_0``).
 
 ``V(theta)`` is the MTS (max per-epoch mean task score) of the policy's last training phase:
-for an evolved candidate, the best alpha's T_BO epochs, its post-training and, for a batch's
-winner, its extension. Everything is written under the run directory as it happens; running
-again on the same directory loads what is done (LLM replies, job results) and continues.
+for an evolved candidate, the best alpha's evaluation epochs, its post-training and, for a
+batch's winner, its extension. Everything is written under the run directory as it happens,
+through :mod:`roska.records`; running again on the same directory loads what is done (LLM
+replies, check records, job results) and continues.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import shutil
 import time
 import zlib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import torch
+
 from roska.config import Config
+from roska.envs import make_task
+from roska.envs.card import TaskCard, task_card
 from roska.evolution.executors import Executor, InProcessExecutor
-from roska.evolution.jobs import JobResult, RewardSpec, TrainJob
-from roska.metrics import mts
+from roska.evolution.jobs import SearchPlan, TrainJob
+from roska.llm.base import Reply
+from roska.llm.factory import make_designer
+from roska.llm.prompts import design_request
+from roska.metrics import mts, planned_tts
+from roska.records import (
+    BatchRecord,
+    BestEntry,
+    BestRecord,
+    CandidateRecord,
+    CandidatesFile,
+    EvalRecord,
+    JobResult,
+    LLMUsage,
+    RecordError,
+    RewardSpec,
+    RoundsFile,
+    Summary,
+    sha256_file,
+    write_json,
+)
+from roska.reward.errors import RewardError
+from roska.reward.pipeline import (
+    load_checked_reward,
+    record_check,
+    reward_from_reply,
+    sample_reward_state,
+)
+from roska.rl.evaluate import evaluate_policy
 
 
 class RoundFailed(RuntimeError):
@@ -47,54 +78,33 @@ def job_seed(seed: int, key: str) -> int:
     return zlib.crc32(f"{seed}:{key}".encode()) & 0x7FFFFFFF
 
 
-def _write_json(path: Path, obj: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=1, allow_nan=True, default=str))
-    os.replace(tmp, path)
-
-
-@dataclasses.dataclass
-class Candidate:
-    """One reward of one batch and what became of it."""
-
-    batch: int
-    index: int
-    name: str
-    status: str  # "ok" | "compile_error" | "train_failed"
-    error: str = ""
-    code_path: str | None = None
-    score: float = float("nan")  # V: MTS of its evaluation phase
-    epochs: int = 0
-    frames: int = 0
-    search: dict[str, Any] | None = None
-    job: str | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
-
-
 @dataclasses.dataclass
 class Best:
-    """``theta_best`` and ``R_best``: the state file, the reward code, its records and V."""
+    """``theta_best`` and ``R_best``: the state file, the reward, its records and V."""
 
     state_path: str
-    code_path: str
+    reward: RewardSpec
+    code_path: str | None
     code: str
     records: list[dict[str, Any]]
     score: float
     batch: int
+    lineage: int = 0  # epochs this policy trained in sequence, from its from-scratch start
 
 
 class CoEvolution:
-    """Runs ``cfg.method`` (eureka, roska, roska_u, roska_fixed) in ``run_dir``.
+    """Runs ``cfg.method``'s schedule in ``run_dir``.
 
     Args:
         cfg: the run's config.
         run_dir: where everything is written (and read back on resume).
-        designer: a :class:`~roska.llm.base.RewardDesigner` (default: from ``cfg.llm``).
+        designer: a :class:`~roska.llm.base.RewardDesigner` (default: from ``cfg.llm``, built
+            only for rows whose rewards come from the designer).
         executor: where candidates train (default: in-process).
+        card: the task's card (default: built from ``cfg.task``).
+        logger: a torchrl logger for run-level scalars (best so far, batch winners), or ``None``.
         max_reasks: how often a batch whose candidates all failed is asked again.
+        progress: a tqdm-like bar, advanced once per trained candidate.
     """
 
     def __init__(
@@ -103,115 +113,144 @@ class CoEvolution:
         run_dir: Path,
         designer: Any = None,
         executor: Executor | None = None,
+        card: TaskCard | None = None,
+        logger: Any = None,
         max_reasks: int = 3,
         progress: Any = None,
     ) -> None:
-        from roska.envs import make_task
-
-        if cfg.method.name not in ("eureka", "roska", "roska_u", "roska_fixed"):
-            raise ValueError(f"CoEvolution runs eureka or a ROSKA variant, not {cfg.method.name}")
         self.cfg = cfg
-        self.run_dir = Path(run_dir)
-        if designer is None:
-            from roska.llm.factory import make_designer
-
+        self.method = cfg.method
+        self.run_dir = Path(run_dir).resolve()
+        self.card = card or task_card(cfg.task.name, cfg.task.kwargs, cfg.task.description)
+        if designer is None and self.method.rewards == "designer":
             designer = make_designer(cfg.llm, self.run_dir, seed=cfg.seed)
         self.designer = designer
         self.executor = executor or InProcessExecutor()
+        self.logger = logger
         self.max_reasks = max_reasks
         self.progress = progress
-        # one small task instance for prompts, specs and the dry-run batch
-        self.task = make_task(cfg.task.name, num_envs=16, seed=cfg.seed, nthread=1, **cfg.task.kwargs)
+        self.samples = self.method.num_samples(cfg.scale)
+        self.rounds = self.method.num_rounds(cfg.scale)
         self._state = None
-        self.candidates: list[Candidate] = []
-        self.llm_usage = {"calls": 0, "replies": 0, "prompt_tokens": 0, "completion_tokens": 0,
-                          "cost_usd": 0.0, "cached_replies": 0}
-        self.best_history: list[dict[str, Any]] = []
+        self.candidates: list[CandidateRecord] = []
+        self.llm_usage = LLMUsage()
+        self.best_history: list[BestEntry] = []
+        self.extra_epochs = self.extra_frames = 0
 
     # -- helpers -----------------------------------------------------------------------------
     def _dry_state(self):
         if self._state is None:
-            from roska.reward.pipeline import sample_reward_state
-
-            self._state = sample_reward_state(self.task, num_envs=16, seed=self.cfg.seed)
+            self._state = sample_reward_state(
+                self.cfg.task.name, num_envs=16, seed=self.cfg.seed, kwargs=self.cfg.task.kwargs
+            )
         return self._state
 
     def _job(self, key: str, reward: RewardSpec, epochs: int, start: str | None = None,
-             search: dict[str, Any] | None = None) -> TrainJob:
+             search: SearchPlan | None = None) -> TrainJob:
         c = self.cfg
         return TrainJob(
             key=key, task=c.task, ppo=c.ppo, num_envs=c.scale.num_envs,
             mujoco_threads=c.mujoco_threads, reward=reward, seed=job_seed(c.seed, key),
-            epochs=epochs, out_dir=str(self.run_dir / "jobs" / key), start_state=start,
-            search=search, torch_threads=c.ppo.update_threads, logger=c.logger,
+            epochs=epochs, out_dir=str(self.run_dir / "jobs" / key), card=self.card,
+            start_state=start, search=search, torch_threads=c.ppo.update_threads,
+            logger=c.logger,
         )
 
-    def _ask(self, batch: int, attempt: int, best: Best | None, error: Candidate | None) -> list[str]:
+    def _ask(self, batch: int, attempt: int, best: Best | None,
+             error: CandidateRecord | None) -> list[str]:
         """K reply texts for ``batch`` (read back from the run dir when they exist)."""
-        from roska.llm.base import Reply
-        from roska.llm.prompts import design_request
-
         bdir = self.run_dir / "rounds" / f"b{batch:02d}" / f"ask{attempt}"
         stored = bdir / "replies.json"
         if stored.exists():
-            replies = [Reply.from_dict(r) for r in json.loads(stored.read_text())]
+            try:
+                replies = [Reply.from_dict(r) for r in json.loads(stored.read_text())]
+            except (ValueError, TypeError, KeyError) as err:
+                raise RecordError(f"{stored}: unreadable ({type(err).__name__}: {err})") from None
         else:
             kwargs: dict[str, Any] = {}
             if error is not None:
                 failed = Path(error.code_path).read_text() if error.code_path else ""
                 kwargs = {"error_feedback": error.error, "failed_code": failed}
-            elif best is not None:
+            elif best is not None and best.code_path is not None:
                 kwargs = {"best_code": best.code, "records": best.records}
             # A seed per request: a dynamic-population re-ask repeats the same prompt, and must
             # still get fresh samples (from providers that take a seed, and past the cache).
-            req = design_request(self.task, self.cfg.scale.samples,
+            req = design_request(self.card, self.samples,
                                  seed=job_seed(self.cfg.seed, f"ask_b{batch}_{attempt}"),
                                  round_index=batch, **kwargs)
-            _write_json(bdir / "request.json", {"messages": req.messages, "n": req.n})
+            write_json(bdir / "request.json", {"messages": req.messages, "n": req.n})
             replies = self.designer.generate(req)
-            _write_json(stored, [r.to_dict() for r in replies])
-        self.llm_usage["calls"] += 1
+            write_json(stored, [r.to_dict() for r in replies])
+        u = self.llm_usage
+        u.calls += 1
         for r in replies:
-            self.llm_usage["replies"] += 1
-            self.llm_usage["prompt_tokens"] += r.prompt_tokens
-            self.llm_usage["completion_tokens"] += r.completion_tokens
-            self.llm_usage["cost_usd"] += r.cost_usd
-            self.llm_usage["cached_replies"] += int(r.cached)
+            u.replies += 1
+            u.prompt_tokens += r.prompt_tokens
+            u.completion_tokens += r.completion_tokens
+            u.cost_usd += r.cost_usd
+            u.cached_replies += int(r.cached)
         return [r.text for r in replies]
 
-    def _compile(self, batch: int, attempt: int, texts: list[str]) -> list[Candidate]:
-        from roska.reward.errors import RewardError
-        from roska.reward.pipeline import reward_from_reply
+    def _check(self, cdir: Path, name: str, text: str) -> RewardSpec:
+        """Check, compile and dry-run one reply once; a valid earlier check is reused."""
+        check = cdir / f"{name}.check.json"
+        if check.exists():
+            try:
+                load_checked_reward(check, self.card.reward_state_spec)
+                return RewardSpec("code", name, str(check))
+            except Exception:  # stale or tampered: check it again
+                pass
+        rew = reward_from_reply(text, self.card, cdir, name, state=self._dry_state())
+        record_check(rew, check)
+        return RewardSpec("code", name, str(check))
 
+    def _compile(self, batch: int, attempt: int, texts: list[str]) -> list[CandidateRecord]:
         out = []
         cdir = self.run_dir / "rounds" / f"b{batch:02d}" / f"ask{attempt}"
         for k, text in enumerate(texts):
             name = f"reward_b{batch:02d}_a{attempt}_k{k}"
+            code = cdir / f"{name}.py"
             try:
-                rew = reward_from_reply(text, self.task, cdir, name, state=self._dry_state())
-                out.append(Candidate(batch, k, name, "ok", code_path=str(rew.path)))
+                spec = self._check(cdir, name, text)
+                out.append(CandidateRecord(batch, k, name, "ok", reward=spec,
+                                           code_path=str(code)))
             except RewardError as err:
                 (cdir / f"{name}.error.txt").write_text(err.feedback)
-                code = cdir / f"{name}.py"
-                out.append(Candidate(batch, k, name, "compile_error", error=err.feedback,
-                                     code_path=str(code) if code.exists() else None))
+                out.append(CandidateRecord(batch, k, name, "compile_error", error=err.feedback,
+                                           code_path=str(code) if code.exists() else None))
         return out
 
-    def _candidates(self, batch: int, best: Best | None) -> list[Candidate]:
+    def _designed(self, batch: int, feedback: Best | None) -> list[CandidateRecord]:
         """Ask and compile; a batch whose replies all fail to compile is asked again (bounded)."""
         error = None
         for attempt in range(self.max_reasks + 1):
-            cands = self._compile(batch, attempt, self._ask(batch, attempt, best, error))
+            cands = self._compile(batch, attempt, self._ask(batch, attempt, feedback, error))
             if any(c.status == "ok" for c in cands):
                 return cands
             self.candidates += cands
             error = cands[0]
         raise RoundFailed(
-            f"batch {batch}: all {self.cfg.scale.samples} rewards failed their checks "
+            f"batch {batch}: all {self.samples} rewards failed their checks "
             f"{self.max_reasks + 1} times; last error: {error.error if error else '?'}"
         )
 
-    def _train(self, cands: list[Candidate], jobs: list[TrainJob]) -> list[JobResult]:
+    def _same_reward(self, batch: int, reward: RewardSpec, code_path: str | None,
+                     stem: str) -> list[CandidateRecord]:
+        """K candidates that all train ``reward`` (a built-in, or R_best for a frozen row)."""
+        names = [stem] if self.samples == 1 else [f"{stem}_k{k}" for k in range(self.samples)]
+        return [CandidateRecord(batch, k, n, "ok", reward=reward, code_path=code_path)
+                for k, n in enumerate(names)]
+
+    def _batch_candidates(self, batch: int, best: Best | None,
+                          feedback: Best | None) -> list[CandidateRecord]:
+        m = self.method
+        if best is not None and batch > 0 and not m.revise:
+            return self._same_reward(batch, best.reward, best.code_path, f"rbest_b{batch:02d}")
+        if m.rewards != "designer":
+            return self._same_reward(batch, RewardSpec("builtin", m.rewards), None, m.rewards)
+        return self._designed(batch, feedback)
+
+    def _train(self, cands: list[CandidateRecord], jobs: list[TrainJob]) -> list[JobResult]:
         results = self.executor.map(jobs)
         for c, j, r in zip(cands, jobs, results, strict=True):
             c.job, c.epochs, c.frames, c.search = j.key, r.epochs, r.frames, r.search
@@ -223,103 +262,114 @@ class CoEvolution:
                 self.progress.update(1)
         return results
 
-    def _extend(self, key: str, winner: Candidate, result: JobResult, epochs: int) -> Best:
+    def _extend(self, key: str, winner: CandidateRecord, result: JobResult, epochs: int) -> Best:
         """Train the winner ``epochs`` more (``epochs == 0``: take it as it is)."""
-        spec = RewardSpec("code", winner.name, winner.code_path)
+        assert winner.reward is not None and result.state_path is not None
         records = list(result.records)
         state = result.state_path
         if epochs > 0:
-            ext = self.executor.map([self._job(key, spec, epochs, start=state)])[0]
+            ext = self.executor.map([self._job(key, winner.reward, epochs, start=state)])[0]
             self._account(ext)
-            if ext.status == "ok":
+            if ext.status == "ok" and ext.state_path is not None:
                 records += ext.records
                 state = ext.state_path
-        code = Path(winner.code_path).read_text()
-        return Best(state, winner.code_path, code, records, mts(records), winner.batch)
+        code = Path(winner.code_path).read_text() if winner.code_path else ""
+        return Best(state, winner.reward, winner.code_path, code, records, mts(records),
+                    winner.batch)
 
     def _account(self, r: JobResult) -> None:
         self.extra_epochs += r.epochs
         self.extra_frames += r.frames
 
+    def _jobs_for(self, batch: int, ok: list[CandidateRecord], best: Best | None,
+                  dp_round: int) -> list[TrainJob]:
+        m, b = self.method, self.cfg.scale.budget
+        jobs = []
+        for x in ok:
+            assert x.reward is not None
+            key = f"b{batch:02d}_{x.name}"
+            if not (m.evolve and best is not None):
+                jobs.append(self._job(key, x.reward, b(m.first)))
+            elif m.search == "none":
+                jobs.append(self._job(key, x.reward, b(m.post), start=best.state_path))
+            else:
+                plan = SearchPlan(m, b(m.search_epochs),
+                                  job_seed(self.cfg.seed, f"theta0_dp{dp_round}"))
+                jobs.append(self._job(key, x.reward, b(m.post), start=best.state_path,
+                                      search=plan))
+        return jobs
+
     # -- the loop ------------------------------------------------------------------------------
-    def run(self) -> dict[str, Any]:
-        """Run (or resume) the method; returns the summary (also in ``summary.json``)."""
-        c, s = self.cfg, self.cfg.scale
+    def run(self) -> Summary:
+        """Run (or resume) the schedule; returns the summary (also in ``summary.json``)."""
+        m, b = self.method, self.cfg.scale.budget
         t0 = time.perf_counter()
         self.extra_epochs = self.extra_frames = 0
-        method = c.method.name
         best: Best | None = None
-        feedback_base: Best | None = None  # roska: theta_best; eureka: the last batch's winner
+        feedback: Best | None = None
         dp_round = 0
-        rounds_log = []
-        for batch in range(s.rounds):
-            cands = self._candidates(batch, feedback_base)
+        batches: list[BatchRecord] = []
+        for batch in range(self.rounds):
+            cands = self._batch_candidates(batch, best, feedback)
             ok = [x for x in cands if x.status == "ok"]
-            evolve = method != "eureka" and best is not None
-            jobs = []
-            for x in ok:
-                spec = RewardSpec("code", x.name, x.code_path)
-                key = f"b{batch:02d}_{x.name}"
-                if not evolve:
-                    epochs = s.epochs_init if method in ("roska", "roska_fixed") else s.epochs_eureka
-                    jobs.append(self._job(key, spec, epochs))
-                else:
-                    search = {
-                        "method": dataclasses.asdict(c.method),
-                        "epochs_bo": s.epochs_uniform if method == "roska_u" else s.epochs_bo,
-                        "init_seed": job_seed(c.seed, f"theta0_dp{dp_round}"),
-                    }
-                    post = s.epochs_best if method == "roska_u" else s.epochs_post
-                    jobs.append(self._job(key, spec, post, start=best.state_path, search=search))
-            results = self._train(ok, jobs)
+            results = self._train(ok, self._jobs_for(batch, ok, best, dp_round))
             self.candidates += cands
             good = [(x, r) for x, r in zip(ok, results, strict=True) if r.status == "ok"]
-            entry = {"batch": batch, "dp_round": dp_round, "candidates": [x.to_dict() for x in cands]}
+            entry = BatchRecord(batch, dp_round, candidates=cands)
+            batches.append(entry)
             if not good:
-                entry["outcome"] = "all candidates failed in training"
-                rounds_log.append(entry)
-                self._save_progress(rounds_log, best, t0)
+                entry.outcome = "all candidates failed in training"
+                self._save_progress(batches, best)
                 continue
             winner, wres = max(good, key=lambda xr: xr[0].score)
-            if method == "eureka":
-                ext_epochs = 0
-            elif best is None:
-                ext_epochs = 0 if method == "roska_u" else (s.epochs_best_first or s.epochs_best)
-            else:
-                ext_epochs = 0 if method == "roska_u" else s.epochs_best
-            cand_best = self._extend(f"b{batch:02d}_winner", winner, wres, ext_epochs)
-            entry["winner"] = winner.name
-            entry["winner_score"] = cand_best.score
-            entry["best_score_before"] = best.score if best else None
+            ext = b(m.extend_first) if best is None else b(m.extend)
+            cand_best = self._extend(f"b{batch:02d}_winner", winner, wres, ext)
+            evolved = m.evolve and best is not None
+            cand_best.lineage = (best.lineage if evolved else 0) + len(cand_best.records)
+            entry.winner, entry.winner_score = winner.name, cand_best.score
+            entry.best_score_before = best.score if best else None
+            entry.extension = f"b{batch:02d}_winner" if ext > 0 else None
             if best is None or cand_best.score > best.score:
-                if best is not None:
+                if best is not None and m.dynamic_population:
                     dp_round += 1
                 best = cand_best
-                entry["outcome"] = "new best"
-            elif method == "eureka":
-                entry["outcome"] = "no improvement: the best so far is kept"
+                entry.outcome = "new best"
+            elif m.dynamic_population and m.evolve:
+                entry.outcome = "no improvement: dynamic population asks again"
             else:
-                entry["outcome"] = "no improvement: dynamic population asks again"
-            # Eureka feeds back the batch's best reward (and keeps the best policy overall);
-            # ROSKA feeds back theta_best's.
-            feedback_base = cand_best if method == "eureka" else best
-            entry["feedback_from"] = Path(feedback_base.code_path).stem
-            self.best_history.append({"batch": batch, "score": best.score, "code": best.code_path})
-            rounds_log.append(entry)
-            self._save_progress(rounds_log, best, t0)
+                entry.outcome = "no improvement: the best so far is kept"
+            if not m.dynamic_population:
+                dp_round = batch + 1
+            feedback = cand_best if m.feedback == "winner" else best
+            entry.feedback_from = feedback.reward.name
+            self.best_history.append(
+                BestEntry(batch, best.score, best.code_path, best.reward.name)
+            )
+            self._log(batch, entry, best)
+            self._save_progress(batches, best)
         if best is None:
             raise RoundFailed("no candidate trained successfully in any batch")
-        return self._finish(rounds_log, best, t0)
+        return self._finish(batches, best, t0)
 
-    def _save_progress(self, rounds_log: list, best: Best | None, t0: float) -> None:
-        _write_json(self.run_dir / "rounds.json", rounds_log)
+    def _log(self, batch: int, entry: BatchRecord, best: Best) -> None:
+        if self.logger is None:
+            return
+        epochs, _ = self.totals()
+        self.logger.log_scalar("run/best_score", best.score, step=epochs)
+        if entry.winner_score is not None:
+            self.logger.log_scalar("run/winner_score", entry.winner_score, step=epochs)
+        self.logger.log_scalar("run/batch", batch, step=epochs)
+
+    def _save_progress(self, batches: list[BatchRecord], best: Best | None) -> None:
+        RoundsFile(batches=batches).save(self.run_dir / "rounds.json")
         if best is not None:
             bdir = self.run_dir / "best"
             bdir.mkdir(exist_ok=True)
             shutil.copyfile(best.state_path, bdir / "policy.pt")
-            shutil.copyfile(best.code_path, bdir / "reward.py")
-            _write_json(bdir / "best.json", {"score": best.score, "batch": best.batch,
-                                             "code_path": best.code_path})
+            if best.code_path:
+                shutil.copyfile(best.code_path, bdir / "reward.py")
+            BestRecord(score=best.score, batch=best.batch, reward=best.reward,
+                       code_path=best.code_path).save(bdir / "best.json")
 
     def totals(self) -> tuple[int, int]:
         """Exact TTS: epochs and frames of every job (searches, post-training, extensions)."""
@@ -327,27 +377,81 @@ class CoEvolution:
         frames = sum(x.frames for x in self.candidates) + self.extra_frames
         return epochs, frames
 
-    def _finish(self, rounds_log: list, best: Best, t0: float) -> dict[str, Any]:
+    def evaluate(self, best: Best) -> EvalRecord | None:
+        """The final policy's held-out evaluation (and retraining), or ``None`` when off.
+
+        Written to ``best/eval.json``; a resumed run reuses it when it evaluated the same
+        checkpoint (same SHA-256), so an interrupted evaluation is all that is redone.
+        """
+        e, c = self.cfg.eval, self.cfg
+        episodes = c.scale.eval_episodes if e.episodes is None else e.episodes
+        if episodes == 0 and e.retrain_seeds == 0:
+            return None
+        path = self.run_dir / "best" / "eval.json"
+        ckpt = self.run_dir / "best" / "policy.pt"
+        digest = sha256_file(ckpt)
+        if path.exists():
+            try:
+                old = EvalRecord.load(path)
+                if old.checkpoint_sha256 == digest:
+                    return old
+            except RecordError:
+                pass  # unreadable: evaluate again
+        rec = EvalRecord(seed=c.seed, checkpoint_sha256=digest)
+        if episodes:
+            task = make_task(c.task.name, num_envs=min(e.num_envs, episodes), seed=None,
+                             nthread=c.mujoco_threads, **c.task.kwargs)
+            try:
+                ev = evaluate_policy(torch.load(ckpt, weights_only=False), task, c.ppo,
+                                     episodes, seed=c.seed, bootstrap=e.bootstrap)
+            finally:
+                task.close()
+            rec.episodes, rec.score, rec.ci95 = ev.episodes, ev.score, ev.ci95
+            rec.episode_scores = ev.episode_scores
+        if e.retrain_seeds:
+            keys = [f"retrain_s{i}" for i in range(e.retrain_seeds)]
+            jobs = [self._job(k, best.reward, c.scale.epochs_eureka) for k in keys]
+            results = self.executor.map(jobs)
+            rec.retrain_jobs = keys
+            rec.retrain_mts = [r.mts if r.status == "ok" else float("nan") for r in results]
+        rec.save(path)
+        return rec
+
+    def _finish(self, batches: list[BatchRecord], best: Best, t0: float) -> Summary:
         epochs, frames = self.totals()
-        summary = {
-            "task": self.cfg.task.name,
-            "method": self.cfg.method.name,
-            "scale": self.cfg.scale.name,
-            "seed": self.cfg.seed,
-            "mts": best.score,
-            "tts_epochs": epochs,
-            "tts_frames": frames,
-            "frames_per_epoch": self.cfg.scale.num_envs * self.cfg.ppo.horizon,
-            "batches": len(rounds_log),
-            "candidates": len(self.candidates),
-            "failed_candidates": sum(x.status != "ok" for x in self.candidates),
-            "best_batch": best.batch,
-            "best_reward": str(Path(self.run_dir / "best" / "reward.py")),
-            "best_checkpoint": str(Path(self.run_dir / "best" / "policy.pt")),
-            "best_history": self.best_history,
-            "llm": self.llm_usage,
-            "wall_s": time.perf_counter() - t0,
-        }
-        _write_json(self.run_dir / "candidates.json", [x.to_dict() for x in self.candidates])
-        _write_json(self.run_dir / "summary.json", summary)
+        c = self.cfg
+        ev = self.evaluate(best)
+        retrain = [x for x in (ev.retrain_mts if ev else []) if x == x]
+        summary = Summary(
+            task=c.task.name,
+            method=c.method.name,
+            scale=c.scale.name,
+            seed=c.seed,
+            mts=best.score,
+            tts_epochs=epochs,
+            tts_frames=frames,
+            planned_tts_epochs=planned_tts(c.method, c.scale),
+            sequential_epochs=best.lineage,
+            frames_per_epoch=c.scale.num_envs * c.ppo.horizon,
+            batches=len(batches),
+            candidates=len(self.candidates),
+            failed_candidates=sum(x.status != "ok" for x in self.candidates),
+            best_batch=best.batch,
+            best_reward=str(self.run_dir / "best" / "reward.py") if best.code_path else None,
+            best_checkpoint=str(self.run_dir / "best" / "policy.pt"),
+            best_history=self.best_history,
+            llm=self.llm_usage,
+            wall_s=time.perf_counter() - t0,
+        )
+        summary.label = c.method.label()
+        if ev is not None and ev.episodes:
+            summary.eval_score, summary.eval_ci95 = ev.score, list(ev.ci95)
+            summary.eval_episodes = ev.episodes
+        if retrain:
+            summary.retrain_seeds = len(retrain)
+            summary.retrain_mts = float(np.mean(retrain))
+            summary.retrain_mts_std = float(np.std(retrain, ddof=1)) if len(retrain) > 1 else 0.0
+        summary.wall_s = time.perf_counter() - t0
+        CandidatesFile(candidates=self.candidates).save(self.run_dir / "candidates.json")
+        summary.save(self.run_dir / "summary.json")
         return summary

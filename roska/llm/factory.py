@@ -34,7 +34,9 @@ def make_designer(
 ) -> RewardDesigner:
     """The reward designer ``cfg`` describes.
 
-    * ``provider: offline`` -> :class:`~roska.llm.offline.OfflineDesigner` (seeded with ``seed``);
+    * ``provider: offline`` -> :class:`~roska.llm.offline.OfflineDesigner` (seeded with ``seed``,
+      moving as ``cfg.drift`` says, remembering the designs stored under ``run_dir``); it does
+      not depend on the method: every method gets the same designer;
     * ``provider: litellm`` -> :class:`~roska.llm.litellm_client.LiteLLMClient` for
       ``cfg.model``, wrapped by :class:`~roska.llm.cache.CachedDesigner` when a cache directory
       is known (see :func:`cache_dir_for`) and ``cfg.cache`` is on. With ``cfg.replay`` the
@@ -46,7 +48,7 @@ def make_designer(
     Args:
         cfg (LLMConfig): the designer's config.
         run_dir (str | Path | None): the run directory (default home of the cache).
-        seed (int): seed of the offline designer.
+        seed (int): seed of the offline designer (each request brings its own seed too).
         **client_kwargs (Any): extra :class:`LiteLLMClient` arguments (tests: ``mock_response``,
             ``completion_fn``, ``sleep_fn``).
 
@@ -54,14 +56,18 @@ def make_designer(
         RewardDesigner: the designer.
 
     Raises:
-        LLMConfigError: unknown provider, or replay without a cache directory.
+        LLMConfigError: unknown provider, replay without a cache directory, or an
+            ``llm.drift`` outside [0, 1].
         MissingAPIKeyError: the provider's key is not set.
     """
     provider = (cfg.provider or "").strip().lower()
     if provider == "offline":
         from roska.llm.offline import OfflineDesigner
 
-        return OfflineDesigner(seed=seed)
+        try:
+            return OfflineDesigner(seed=seed, drift=getattr(cfg, "drift", 0.3), run_dir=run_dir)
+        except ValueError as err:
+            raise LLMConfigError(str(err)) from None
     if provider == "litellm":
         from roska.llm.cache import CachedDesigner, ResponseCache
 

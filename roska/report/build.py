@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from roska.metrics import hns as hns_score
+from roska.records import BestEntry
 from roska.report.plots import plot_alpha_trials, plot_curves, plot_hns
 from roska.report.runs import (
     Curve,
@@ -24,14 +25,17 @@ from roska.report.runs import (
 )
 from roska.report.tables import (
     DASH,
+    MIN_SEEDS,
     first_line,
     fmt_count,
-    fmt_mean_std,
+    fmt_mean_ci,
     fmt_num,
     fmt_seconds,
     group_runs,
     md_table,
+    mean_ci,
     mean_std,
+    paired_differences,
 )
 
 Groups = dict[tuple[str, str, str], list[Run]]
@@ -60,16 +64,17 @@ def section_runs(runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[st
     ]
     rows = []
     for r in runs:
-        llm = r.summary.get("llm") or {}
+        llm = r.summary.llm
+        asked = llm.calls > 0
         tokens = (
-            f"{fmt_count(llm.get('prompt_tokens'))} + {fmt_count(llm.get('completion_tokens'))}"
-            if llm else DASH
+            f"{fmt_count(llm.prompt_tokens)} + {fmt_count(llm.completion_tokens)}"
+            if asked else DASH
         )
-        cost = f"${llm['cost_usd']:.4f}" if finite(llm.get("cost_usd")) else DASH
+        cost = f"${llm.cost_usd:.4f}" if asked and finite(llm.cost_usd) else DASH
         rows.append([
             r.label, f"`{r.path}`", r.task, r.method, r.scale, r.seed, fmt_num(r.mts),
-            fmt_count(r.tts_epochs), fmt_seconds(r.summary.get("wall_s")),
-            llm.get("calls", DASH) if llm else DASH, tokens, cost,
+            fmt_count(r.tts_epochs), fmt_seconds(r.summary.wall_s),
+            llm.calls if asked else DASH, tokens, cost,
         ])
     lines += md_table(
         ["run", "path", "task", "method", "scale", "seed", "MTS", "TTS epochs", "wall time",
@@ -96,25 +101,78 @@ def section_runs(runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[st
 
 
 # -- Table 1 ---------------------------------------------------------------------------------
+#: Score columns of the tables: (heading, what it reads from a run).
+SCORES = (
+    ("MTS", lambda r: r.mts),
+    ("held-out evaluation", lambda r: r.eval_score),
+)
+#: Reference rows every other method is compared with, paired by seed (where they ran).
+REFERENCES = ("eureka", "roska_frozen")
+
+
+def _score_cell(groups: Groups, key: tuple[str, str, str], score: Any, show_n: bool = True) -> str:
+    return fmt_mean_ci(*mean_ci(score(r) for r in groups.get(key, [])), show_n=show_n)
+
+
 def section_mts(runs: Sequence[Run], groups: Groups) -> list[str]:
-    """Table 1: MTS mean ± std per method (rows) and task (columns), one table per scale."""
+    """Table 1: MTS and the held-out evaluation, mean ± 95% t-interval over seeds, per scale."""
     lines = [
-        "## MTS (Table 1)",
+        "## MTS and held-out evaluation (Table 1)",
         "",
-        "Max training success of each run (`summary.json`'s `mts`: the highest per-epoch mean "
-        "task score of theta_best's training), as mean ± sample standard deviation (ddof = 1) "
-        "over seeds; n is the number of seeds, a single seed has no ±; — means no runs.",
+        "**MTS** is each run's max training success (`summary.json`'s `mts`: the highest "
+        "per-epoch mean task score of the final policy's training, an in-sample maximum). "
+        "**Evaluation** is the final policy's mean episode fitness on held-out episodes "
+        "(deterministic actions, env seeds no training job used; `eval_score`). Cells are the "
+        "mean over seeds ± the half-width of its 95% t-interval; n is the number of seeds, and "
+        f"n < {MIN_SEEDS} is marked anecdotal (a single seed has no interval); — means no runs.",
         "",
     ]
     for scale in _scales(runs):
         sub = [r for r in runs if r.scale == scale]
         tasks = order_tasks({r.task for r in sub})
-        rows = [
-            [m] + [fmt_mean_std(*_mts_stats(groups, (t, m, scale))) for t in tasks]
-            for m in order_methods({r.method for r in sub})
-        ]
-        lines += [f"### scale={scale}", ""] + md_table(["method", *tasks], rows) + [""]
+        for heading, score in SCORES:
+            rows = [
+                [m] + [_score_cell(groups, (t, m, scale), score) for t in tasks]
+                for m in order_methods({r.method for r in sub})
+            ]
+            lines += [f"### {heading}, scale={scale}", ""]
+            lines += md_table(["method", *tasks], rows) + [""]
     return lines
+
+
+def section_paired(runs: Sequence[Run], groups: Groups) -> list[str]:
+    """Per task: each method minus a reference row, paired by seed, with its 95% t-interval."""
+    lines = [
+        "## Paired differences",
+        "",
+        "Per task and scale, each method's score minus the reference's, paired by seed (only "
+        "seeds both ran), as mean ± 95% t-interval half-width over the pairs; an interval that "
+        "excludes 0 is a difference these seeds resolve. References: "
+        + ", ".join(f"`{r}`" for r in REFERENCES) + ".",
+        "",
+    ]
+    rows = []
+    for scale in _scales(runs):
+        sub = [r for r in runs if r.scale == scale]
+        for t in order_tasks({r.task for r in sub}):
+            methods = order_methods({r.method for r in sub if r.task == t})
+            for ref in REFERENCES:
+                if ref not in methods:
+                    continue
+                for m in methods:
+                    if m == ref:
+                        continue
+                    cells = []
+                    for _, score in SCORES:
+                        a = {r.seed: score(r) for r in groups[(t, m, scale)]}
+                        b = {r.seed: score(r) for r in groups[(t, ref, scale)]}
+                        cells.append(fmt_mean_ci(*mean_ci(paired_differences(a, b))))
+                    rows.append([t, scale, f"{m} − {ref}", *cells])
+    if not rows:
+        return lines + ["No task has runs of a reference row and another method.", ""]
+    return lines + md_table(
+        ["task", "scale", "difference", *(f"{h} difference" for h, _ in SCORES)], rows
+    ) + [""]
 
 
 # -- Table 3 ---------------------------------------------------------------------------------
@@ -135,7 +193,8 @@ def section_tts(runs: Sequence[Run], groups: Groups) -> list[str]:
         "Total training samples of each run (co-evolution: `tts_epochs`/`tts_frames`, every "
         "training job counted; baselines: their one training run), mean over seeds (range in "
         "parentheses when seeds differ). The ratio is the mean TTS epochs over Eureka's mean for "
-        "the same task and scale (— without Eureka runs). MTS as in Table 1.",
+        "the same task and scale (— without Eureka runs); sequential epochs are those of the "
+        "final policy's own lineage. MTS and evaluation as in Table 1.",
         "",
     ]
     for scale in _scales(runs):
@@ -153,11 +212,14 @@ def section_tts(runs: Sequence[Run], groups: Groups) -> list[str]:
                 rows.append([
                     t, m, len(g), _count_cell([r.tts_epochs for r in g]),
                     _count_cell([r.tts_frames for r in g]), ratio,
-                    fmt_mean_std(*_mts_stats(groups, (t, m, scale)), show_n=False),
+                    _count_cell([r.sequential_epochs for r in g]),
+                    *(_score_cell(groups, (t, m, scale), score, show_n=False)
+                      for _, score in SCORES),
                 ])
         lines += [f"### scale={scale}", ""]
         lines += md_table(
-            ["task", "method", "n", "TTS epochs", "TTS frames", "TTS ratio (Eureka = 1)", "MTS"],
+            ["task", "method", "n", "TTS epochs", "TTS frames", "TTS ratio (Eureka = 1)",
+             "sequential epochs", *(h for h, _ in SCORES)],
             rows,
         )
         lines.append("")
@@ -186,6 +248,9 @@ def hns_table(
                 why.append(f"{t} (scale={scale}): not computed, no {' or '.join(missing)} runs "
                            "with a finite MTS")
                 continue
+            if h < s:
+                why.append(f"{t} (scale={scale}): the human reward's MTS ({fmt_num(h)}) is below "
+                           f"the sparse reward's ({fmt_num(s)}): human reads −1, not +1")
             row: dict[str, float] = {}
             for m in order_methods({r.method for r in sub if r.task == t}):
                 mean, _, n = _mts_stats(groups, (t, m, scale))
@@ -206,7 +271,9 @@ def section_hns(runs: Sequence[Run], groups: Groups, out: Path) -> list[str]:
         "",
         "HNS = (MTS_method − MTS_sparse) / |MTS_human − MTS_sparse|, each MTS the **mean over "
         "seeds** of that task, method and scale (the HNS of the mean MTS, not a mean of per-seed "
-        "HNS). 1 is the human reward's level, 0 the sparse reward's.",
+        "HNS). 0 is the sparse reward's level and each unit is |MTS_human − MTS_sparse|: the "
+        "human reward sits at +1 where it beats the sparse reward, and at −1 where it does not "
+        "(listed below the table).",
         "",
     ]
     values, why = hns_table(runs, groups)
@@ -290,36 +357,35 @@ def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
     for r in runs:
         if not r.coevolution:
             continue
-        for entry in sorted(r.rounds, key=lambda e: e.get("batch", 0)):
-            cands = [c for c in entry.get("candidates") or [] if c.get("search")]
+        for entry in sorted(r.rounds, key=lambda e: e.batch):
+            cands = [c for c in entry.candidates if c.search]
             if not cands:
                 continue
             any_search = True
-            b = int(entry.get("batch", 0))
+            b = entry.batch
             name = f"alpha_{r.label}_b{b:02d}.png"
             plot_alpha_trials(f"{r.label}: batch {b}", cands, out / name)
             lines += [f"### {r.label}, batch {b}", "", f"![alpha trials]({name})", ""]
             rows = []
             for c in cands:
-                s = c["search"]
-                trials = s.get("trials") or []
-                kinds = sorted({str(t.get("kind")) for t in trials})
+                s = c.search
+                kinds = sorted({str(t.kind) for t in s.trials})
                 rows.append([
-                    c.get("name"), c.get("status"), len(trials), ", ".join(kinds),
-                    fmt_num(s.get("best_alpha"), 3), fmt_num(s.get("best_score")),
-                    "yes" if s.get("posterior") else "no", fmt_count(s.get("total_epochs")),
-                    fmt_num(c.get("score")),
+                    c.name, c.status, len(s.trials), ", ".join(kinds),
+                    fmt_num(s.best_alpha, 3), fmt_num(s.best_score),
+                    "yes" if s.posterior else "no", fmt_count(s.total_epochs),
+                    fmt_num(c.score),
                 ])
             lines += md_table(
                 ["candidate", "status", "trials", "kinds", "best alpha", "best s(alpha)",
                  "GP posterior", "search epochs", "candidate MTS"],
                 rows,
             )
-            others = [c for c in entry.get("candidates") or [] if not c.get("search")]
+            others = [c for c in entry.candidates if not c.search]
             if others:
                 lines += ["", "Without a search: " + "; ".join(
-                    f"{c.get('name')} ({c.get('status')}"
-                    + (f": {first_line(c.get('error'), 100)}" if c.get("error") else "") + ")"
+                    f"{c.name} ({c.status}"
+                    + (f": {first_line(c.error, 100)}" if c.error else "") + ")"
                     for c in others)]
             lines.append("")
     if not any_search:
@@ -337,25 +403,25 @@ def fenced(lang: str, text: str) -> list[str]:
 
 def _outcome_rows(run: Run) -> list[list[Any]]:
     rows = []
-    for e in sorted(run.rounds, key=lambda e: e.get("batch", 0)):
+    for e in sorted(run.rounds, key=lambda e: e.batch):
         failed = [
-            f"{c.get('name')} ({c.get('status')}: {first_line(c.get('error'))})"
-            for c in e.get("candidates") or []
-            if c.get("status") != "ok"
+            f"{c.name} ({c.status}: {first_line(c.error)})"
+            for c in e.candidates
+            if c.status != "ok"
         ]
         rows.append([
-            e.get("batch"), e.get("dp_round"), e.get("winner") or DASH,
-            fmt_num(e.get("winner_score")), fmt_num(e.get("best_score_before")),
-            e.get("outcome") or DASH, "; ".join(failed) or DASH,
+            e.batch, e.dp_round, e.winner or DASH,
+            fmt_num(e.winner_score), fmt_num(e.best_score_before),
+            e.outcome or DASH, "; ".join(failed) or DASH,
         ])
     return rows
 
 
 def _reward_diffs(run: Run) -> list[str]:
-    history = run.summary.get("best_history") or []
-    steps: list[dict[str, Any]] = []
+    history = run.summary.best_history
+    steps: list[BestEntry] = []
     for h in history:
-        if steps and steps[-1].get("code") == h.get("code"):
+        if steps and steps[-1].code == h.code:
             continue
         steps.append(h)
     if not steps:
@@ -363,14 +429,14 @@ def _reward_diffs(run: Run) -> list[str]:
     texts: list[str | None] = []
     lines: list[str] = []
     for h in steps:
-        p = run.resolve(h.get("code"))
+        p = run.resolve(h.code)
         texts.append(p.read_text() if p else None)
         if p is None:
-            lines.append(f"- batch {h.get('batch')}: best reward `{h.get('code')}` not found")
+            lines.append(f"- batch {h.batch}: best reward `{h.code or h.reward}` not found")
     first = steps[0]
     lines += [
-        f"Best reward after batch {first.get('batch')} (score {fmt_num(first.get('score'))}): "
-        f"`{Path(str(first.get('code'))).name}`.",
+        f"Best reward after batch {first.batch} (score {fmt_num(first.score)}): "
+        f"`{Path(str(first.code)).name if first.code else first.reward}`.",
         "",
     ]
     if texts[0] is not None:
@@ -380,17 +446,17 @@ def _reward_diffs(run: Run) -> list[str]:
         lines.append("The best reward did not change after that batch.")
     for prev, cur, a, b in zip(steps, steps[1:], texts, texts[1:], strict=False):
         head = (
-            f"Batch {prev.get('batch')} → batch {cur.get('batch')}: new best reward "
-            f"`{Path(str(cur.get('code'))).name}` (score {fmt_num(prev.get('score'))} → "
-            f"{fmt_num(cur.get('score'))})"
+            f"Batch {prev.batch} → batch {cur.batch}: new best reward "
+            f"`{Path(str(cur.code)).name}` (score {fmt_num(prev.score)} → "
+            f"{fmt_num(cur.score)})"
         )
         if a is None or b is None:
             lines += [head + ": no diff, a file is missing.", ""]
             continue
         diff = list(difflib.unified_diff(
             a.splitlines(), b.splitlines(),
-            fromfile=f"b{int(prev.get('batch', 0)):02d}/{Path(str(prev.get('code'))).name}",
-            tofile=f"b{int(cur.get('batch', 0)):02d}/{Path(str(cur.get('code'))).name}",
+            fromfile=f"b{prev.batch:02d}/{Path(str(prev.code)).name}",
+            tofile=f"b{cur.batch:02d}/{Path(str(cur.code)).name}",
             lineterm="",
         ))
         if not diff:
@@ -449,6 +515,7 @@ def write_report(
     lines = section_runs(runs, skipped, [str(p) for p in roots])
     if runs:
         lines += section_mts(runs, groups)
+        lines += section_paired(runs, groups)
         lines += section_tts(runs, groups)
         lines += section_hns(runs, groups, out)
         if any(r.coevolution for r in runs):

@@ -169,33 +169,34 @@ def plot_alpha_trials(title: str, candidates: Sequence[Mapping[str, Any]], path:
     for ax in axes[len(candidates):]:
         ax.set_visible(False)
     for ax, cand in zip(axes, candidates, strict=False):
-        search = cand.get("search") or {}
-        post = search.get("posterior")
+        search = cand.search
+        post = search.posterior if search else None
         if post and post.get("alpha") and post.get("mean") and post.get("std"):
             a, mu, sd = post["alpha"], post["mean"], post["std"]
             ax.plot(a, mu, color="tab:blue", lw=1.4, label="GP mean")
             ax.fill_between(a, [m - 2 * s for m, s in zip(mu, sd, strict=True)],
                             [m + 2 * s for m, s in zip(mu, sd, strict=True)],
                             color="tab:blue", alpha=0.18, label="GP mean ± 2 std")
-        trials = search.get("trials") or []
-        kinds = list(dict.fromkeys(str(t.get("kind") or "") for t in trials))
+        trials = search.trials if search else []
+        kinds = list(dict.fromkeys(str(t.kind or "") for t in trials))
         for kind in kinds:
-            pts = [t for t in trials if str(t.get("kind") or "") == kind and finite(t.get("score"))]
+            pts = [t for t in trials if str(t.kind or "") == kind and finite(t.score)]
             if not pts:
                 continue
             marker, name = _TRIAL_MARKERS.get(kind, ("o", kind or "trial"))
-            ax.plot([t["alpha"] for t in pts], [t["score"] for t in pts], marker, ls="none",
+            ax.plot([t.alpha for t in pts], [t.score for t in pts], marker, ls="none",
                     ms=6, mfc="none" if kind == "initial" else "tab:orange",
                     mec="k", label=name)
             if kind not in ("initial", "uniform", "fixed"):
                 for t in pts:
-                    ax.annotate(str(t.get("index", "")), (t["alpha"], t["score"]),
+                    ax.annotate(str(t.index), (t.alpha, t.score),
                                 textcoords="offset points", xytext=(4, 3), fontsize=6)
-        bad = [t["alpha"] for t in trials if finite(t.get("alpha")) and not finite(t.get("score"))]
+        bad = [t.alpha for t in trials if finite(t.alpha) and not finite(t.score)]
         if bad:
             ax.plot(bad, [0.02] * len(bad), "x", color="tab:red", ms=7,
                     transform=ax.get_xaxis_transform(), label="non-finite score")
-        best_a, best_s = search.get("best_alpha"), search.get("best_score")
+        best_a = search.best_alpha if search else None
+        best_s = search.best_score if search else None
         if finite(best_a):
             ax.axvline(best_a, color="tab:green", ls="--", lw=1)
             if finite(best_s):
@@ -203,7 +204,7 @@ def plot_alpha_trials(title: str, candidates: Sequence[Mapping[str, Any]], path:
                         label=f"best alpha {best_a:.3f}")
         noise = post.get("noise_std") if post else None
         sub = f"noise std {noise:.3g}" if finite(noise) else ("no GP posterior" if not post else "")
-        ax.set_title(f"{cand.get('name', '?')} ({cand.get('status', '?')})\n{sub}", fontsize=9)
+        ax.set_title(f"{cand.name} ({cand.status})\n{sub}", fontsize=9)
         ax.set_xlim(-0.03, 1.03)
         ax.set_xlabel("alpha (share of theta_best)")
         ax.set_ylabel("trial score s(alpha)")

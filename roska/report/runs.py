@@ -1,8 +1,9 @@
 """Reading run directories: summaries, rounds, job results, and the best-so-far curve.
 
-Nothing here writes: a run's files are read as they are, and what does not add up (a job whose
-epochs disagree with its records, a TTS that is not the sum of its jobs) is collected as a note
-for the report rather than corrected.
+Nothing here writes, and every file is read through :mod:`roska.records` (typed, versioned):
+what cannot be read (a missing file, another schema version) and what does not add up (a job
+whose epochs disagree with its records, a TTS that is not the sum of its jobs) is collected as
+a note for the report rather than corrected.
 """
 
 from __future__ import annotations
@@ -15,12 +16,11 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-#: Methods that co-evolve rewards (they write ``rounds.json`` and ``jobs/``).
-COEVOLUTION_METHODS = ("eureka", "roska_u", "roska_fixed", "roska")
-#: Single-policy baselines (they write ``records.jsonl``).
-BASELINE_METHODS = ("sparse", "human")
+from roska.records import BatchRecord, JobResult, RecordError, RoundsFile, Summary
+
 #: Row order of the tables (the paper's Table 1 order); other methods follow, sorted.
-METHOD_ORDER = ("sparse", "human", "eureka", "roska_u", "roska_fixed", "roska")
+METHOD_ORDER = ("sparse", "human", "eureka", "roska_u", "roska_fixed", "roska_frozen",
+                "roska_tts056", "roska_tts074", "roska")
 #: Column order of the tables (the paper's Table 1 order); other tasks follow, sorted.
 TASK_ORDER = (
     "ant",
@@ -31,7 +31,7 @@ TASK_ORDER = (
     "shadow_hand_upside_down",
 )
 #: Files whose presence (without ``summary.json``) marks an unfinished run directory.
-_RUN_MARKERS = ("config.yaml", "rounds.json", "records.jsonl", "candidates.json", ".hydra")
+_RUN_MARKERS = ("config.yaml", "rounds.json", "candidates.json", ".hydra")
 
 
 def _order(values: Iterable[str], preferred: Sequence[str]) -> list[str]:
@@ -40,8 +40,9 @@ def _order(values: Iterable[str], preferred: Sequence[str]) -> list[str]:
 
 
 def order_methods(methods: Iterable[str]) -> list[str]:
-    """``methods`` in the paper's row order (unknown ones last, sorted)."""
-    return _order(methods, METHOD_ORDER)
+    """``methods`` in the paper's row order (by the name before a ``(``; unknown ones last)."""
+    rank = {m: i for i, m in enumerate(METHOD_ORDER)}
+    return sorted(set(methods), key=lambda m: (rank.get(m.split("(")[0], len(rank)), m))
 
 
 def order_tasks(tasks: Iterable[str]) -> list[str]:
@@ -61,9 +62,8 @@ class Run:
     Attributes:
         path: the run directory.
         summary: ``summary.json``.
-        rounds: ``rounds.json`` (co-evolution runs; empty if absent).
-        records: ``records.jsonl`` (baselines; empty if absent).
-        jobs: ``jobs/<key>/result.json`` by key (co-evolution runs).
+        rounds: ``rounds.json``'s batches (empty if unreadable).
+        jobs: ``jobs/<key>/result.json`` by key.
         config: the resolved config (``config.yaml``, else ``.hydra/config.yaml``; ``None``
             if neither is readable).
         notes: problems found while reading (missing or unreadable files, inconsistencies).
@@ -71,10 +71,9 @@ class Run:
     """
 
     path: Path
-    summary: dict[str, Any]
-    rounds: list[dict[str, Any]] = dataclasses.field(default_factory=list)
-    records: list[dict[str, Any]] = dataclasses.field(default_factory=list)
-    jobs: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
+    summary: Summary
+    rounds: list[BatchRecord] = dataclasses.field(default_factory=list)
+    jobs: dict[str, JobResult] = dataclasses.field(default_factory=dict)
     config: dict[str, Any] | None = None
     notes: list[str] = dataclasses.field(default_factory=list)
     label: str = ""
@@ -82,45 +81,53 @@ class Run:
     @property
     def task(self) -> str:
         """str: the task name."""
-        return str(self.summary.get("task", "?"))
+        return self.summary.task
 
     @property
     def method(self) -> str:
-        """str: the method name."""
-        return str(self.summary.get("method", "?"))
+        """str: the method row's report name (``roska_fixed(alpha=0.5)``; else its name)."""
+        return self.summary.label or self.summary.method
 
     @property
     def scale(self) -> str:
         """str: the scale name."""
-        return str(self.summary.get("scale", "?"))
+        return self.summary.scale
 
     @property
-    def seed(self) -> Any:
-        """The seed (as written)."""
-        return self.summary.get("seed", "?")
+    def seed(self) -> int:
+        """int: the seed."""
+        return self.summary.seed
 
     @property
     def mts(self) -> float:
-        """float: the run's MTS (NaN if missing)."""
-        v = self.summary.get("mts")
-        return float(v) if finite(v) else math.nan
+        """float: the run's MTS (NaN if not finite)."""
+        return float(self.summary.mts)
+
+    @property
+    def eval_score(self) -> float:
+        """float: the held-out evaluation score (NaN without one)."""
+        return float(self.summary.eval_score)
+
+    @property
+    def sequential_epochs(self) -> float:
+        """float: epochs the final policy trained in sequence (NaN if not recorded)."""
+        v = self.summary.sequential_epochs
+        return float(v) if v else math.nan
 
     @property
     def coevolution(self) -> bool:
-        """bool: whether the run co-evolved rewards (has batches, candidates and jobs)."""
-        return self.method in COEVOLUTION_METHODS or "tts_epochs" in self.summary
+        """bool: whether the run asked a designer for rewards (it has replies and diffs)."""
+        return self.summary.llm.calls > 0
 
     @property
     def tts_epochs(self) -> float:
-        """float: total training epochs (``tts_epochs``, or a baseline's ``epochs``)."""
-        v = self.summary.get("tts_epochs", self.summary.get("epochs"))
-        return float(v) if finite(v) else math.nan
+        """float: total training epochs."""
+        return float(self.summary.tts_epochs)
 
     @property
     def tts_frames(self) -> float:
-        """float: total training frames (``tts_frames``, or a baseline's ``frames``)."""
-        v = self.summary.get("tts_frames", self.summary.get("frames"))
-        return float(v) if finite(v) else math.nan
+        """float: total training frames."""
+        return float(self.summary.tts_frames)
 
     def resolve(self, path: str | None) -> Path | None:
         """Where a path recorded by the run is now.
@@ -140,31 +147,13 @@ class Run:
         return p if p.is_file() else None
 
 
-def _read_json(path: Path, notes: list[str], what: str) -> Any:
+def _load(cls: Any, path: Path, notes: list[str], what: str) -> Any:
     try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        notes.append(f"{what}: `{path.name}` missing")
-    except (OSError, ValueError) as err:
-        notes.append(f"{what}: `{path.name}` unreadable ({type(err).__name__}: {err})")
+        return cls.load(path)
+    except RecordError as err:
+        msg = str(err).replace(str(path), f"`{path.name}`")
+        notes.append(f"{what}: {msg}" if "missing" not in msg else f"{what}: `{path.name}` missing")
     return None
-
-
-def _read_jsonl(path: Path, notes: list[str]) -> list[dict[str, Any]]:
-    out = []
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as err:
-        notes.append(f"`{path.name}` unreadable ({err})")
-        return out
-    for n, line in enumerate(lines, 1):
-        if not line.strip():
-            continue
-        try:
-            out.append(json.loads(line))
-        except ValueError:
-            notes.append(f"`{path.name}` line {n} is not JSON (skipped)")
-    return out
 
 
 def _read_config(path: Path, notes: list[str]) -> dict[str, Any] | None:
@@ -181,34 +170,35 @@ def _read_config(path: Path, notes: list[str]) -> dict[str, Any] | None:
     return None
 
 
-def load_run(path: Path) -> Run | None:
+def load_run(path: Path, skipped: list[str] | None = None) -> Run | None:
     """Read one run directory; ``None`` if it has no readable ``summary.json``.
 
     Args:
         path: a directory holding ``summary.json``.
+        skipped: where to say why a run was not read (another schema version, a corrupt file).
 
     Returns:
         The run with what could be read; :attr:`Run.notes` says what could not.
     """
     notes: list[str] = []
-    summary = _read_json(path / "summary.json", notes, "summary")
-    if not isinstance(summary, dict):
+    try:
+        summary = Summary.load(path / "summary.json")
+    except RecordError as err:
+        if skipped is not None:
+            skipped.append(f"`{path}`: {str(err).replace(str(path / 'summary.json'), '`summary.json`')}")
         return None
     run = Run(path=path, summary=summary, notes=notes, config=_read_config(path, notes))
-    if (path / "records.jsonl").exists():
-        run.records = _read_jsonl(path / "records.jsonl", notes)
-    if run.coevolution:
-        rounds = _read_json(path / "rounds.json", notes, "rounds")
-        run.rounds = rounds if isinstance(rounds, list) else []
-        jobs_dir = path / "jobs"
-        if jobs_dir.is_dir():
-            for d in sorted(jobs_dir.iterdir()):
-                if (d / "result.json").exists():
-                    res = _read_json(d / "result.json", notes, f"job {d.name}")
-                    if isinstance(res, dict):
-                        run.jobs[d.name] = res
-        else:
-            notes.append("no `jobs/` directory")
+    rounds = _load(RoundsFile, path / "rounds.json", notes, "rounds")
+    run.rounds = rounds.batches if rounds is not None else []
+    jobs_dir = path / "jobs"
+    if jobs_dir.is_dir():
+        for d in sorted(jobs_dir.iterdir()):
+            if (d / "result.json").exists():
+                res = _load(JobResult, d / "result.json", notes, f"job {d.name}")
+                if res is not None:
+                    run.jobs[d.name] = res
+    else:
+        notes.append("no `jobs/` directory")
     run.notes += check_run(run)
     return run
 
@@ -242,10 +232,8 @@ def find_runs(paths: Iterable[str | Path]) -> tuple[list[Run], list[str]]:
                 key = d.resolve()
                 if key in runs:
                     continue
-                run = load_run(d)
-                if run is None:
-                    skipped.append(f"`{d}`: `summary.json` unreadable")
-                else:
+                run = load_run(d, skipped)
+                if run is not None:
                     runs[key] = run
             elif any(m in filenames or m in dirnames for m in _RUN_MARKERS):
                 dirnames[:] = []
@@ -340,30 +328,28 @@ class Curve:
         return val
 
 
-def _job_points(job: dict[str, Any], use_scores: bool) -> tuple[list[tuple[int, float]], int]:
+def _job_points(job: JobResult, use_scores: bool) -> tuple[list[tuple[int, float]], int]:
     """(epoch offset within the job, score) points of one job, and the job's epochs.
 
     A search job's records hold only the best trial's epochs and the post-training ones; the
     other trials are placed by their ``epochs`` with their (window-mean) score at their last
     epoch.
     """
-    records = job.get("records") or []
-    epochs = int(job.get("epochs") or 0)
+    epochs = int(job.epochs)
     points: list[tuple[int, float]] = []
-    scores = [r.get("task_score") for r in records] if use_scores else []
-    search = job.get("search")
+    scores = [r.get("task_score") for r in job.records] if use_scores else []
+    search = job.search
     x = 0
-    if search and search.get("trials"):
-        trials = search["trials"]
-        n_post = max(0, epochs - int(search.get("total_epochs") or 0))
+    if search and search.trials:
+        n_post = max(0, epochs - int(search.total_epochs))
         best_recs = scores[: max(0, len(scores) - n_post)] if scores else []
-        best_i = _best_trial(search)
-        for t in trials:
-            te = int(t.get("epochs") or 0)
-            if t.get("index") == best_i and len(best_recs) == te and te > 0:
+        best = search.best_trial()
+        for t in search.trials:
+            te = int(t.epochs)
+            if best is not None and t.index == best.index and len(best_recs) == te and te > 0:
                 points += [(x + k + 1, s) for k, s in enumerate(best_recs)]
             elif use_scores:
-                points.append((x + te, t.get("score")))
+                points.append((x + te, t.score))
             x += te
         for s in scores[len(scores) - n_post :] if n_post else []:
             x += 1
@@ -375,27 +361,18 @@ def _job_points(job: dict[str, Any], use_scores: bool) -> tuple[list[tuple[int, 
     return [(px, float(s)) for px, s in points if finite(s)], max(epochs, x)
 
 
-def _best_trial(search: dict[str, Any]) -> Any:
-    """Index of the trial whose alpha is the search's best (first on ties), or ``None``."""
-    best = search.get("best_alpha")
-    for t in search.get("trials") or []:
-        if finite(best) and finite(t.get("alpha")) and abs(t["alpha"] - best) < 1e-12:
-            return t.get("index")
-    return None
-
-
-def execution_order(run: Run) -> list[tuple[int, str, dict[str, Any] | None]]:
+def execution_order(run: Run) -> list[tuple[int, str, JobResult | None]]:
     """``(batch, job key, result or None)`` in the order the run trained them.
 
     Batch by batch; within a batch the candidates by index (they may have run in parallel),
     then the winner's extension ``bNN_winner`` if there is one.
     """
-    out: list[tuple[int, str, dict[str, Any] | None]] = []
-    for entry in sorted(run.rounds, key=lambda e: e.get("batch", 0)):
-        b = int(entry.get("batch", 0))
-        for c in sorted(entry.get("candidates") or [], key=lambda c: c.get("index", 0)):
-            if c.get("job"):
-                out.append((b, c["job"], run.jobs.get(c["job"])))
+    out: list[tuple[int, str, JobResult | None]] = []
+    for entry in sorted(run.rounds, key=lambda e: e.batch):
+        b = entry.batch
+        for c in sorted(entry.candidates, key=lambda c: c.index):
+            if c.job:
+                out.append((b, c.job, run.jobs.get(c.job)))
         key = f"b{b:02d}_winner"
         if key in run.jobs:
             out.append((b, key, run.jobs[key]))
@@ -409,12 +386,7 @@ def best_so_far_curve(run: Run) -> Curve:
     task scores of the ``ok`` jobs' epochs (failed jobs take epochs but add no score, as they add
     none to the MTS). A job whose result is missing takes the candidate's recorded epochs.
     """
-    cand_epochs = {
-        c.get("job"): int(c.get("epochs") or 0)
-        for e in run.rounds
-        for c in e.get("candidates") or []
-        if c.get("job")
-    }
+    cand_epochs = {c.job: int(c.epochs) for e in run.rounds for c in e.candidates if c.job}
     xs: list[float] = []
     ys: list[float] = []
     ends: list[float] = []
@@ -428,7 +400,7 @@ def best_so_far_curve(run: Run) -> Curve:
         if job is None:
             offset += cand_epochs.get(key, 0)
             continue
-        points, n = _job_points(job, job.get("status") == "ok")
+        points, n = _job_points(job, job.status == "ok")
         for px, s in points:
             best = s if not math.isfinite(best) else max(best, s)
             xs.append(offset + px)
@@ -444,85 +416,58 @@ def check_run(run: Run) -> list[str]:
     """What in a run's records does not add up (each a sentence; empty when all agree)."""
     notes: list[str] = []
     s = run.summary
-    if not run.coevolution:
-        if run.records:
-            n = len(run.records)
-            if finite(s.get("epochs")) and n != s["epochs"]:
-                notes.append(
-                    f"`records.jsonl` has {n} records but the summary says {s['epochs']} epochs "
-                    "(records appended by an earlier run in the same directory?)"
-                )
-            epochs = [r.get("epoch") for r in run.records]
-            if epochs != sorted(set(epochs)):
-                notes.append("`records.jsonl` epochs are not strictly increasing (duplicates?)")
-            from roska.metrics import mts
-
-            m = mts(run.records)
-            if math.isfinite(m) and finite(s.get("mts")) and not math.isclose(m, s["mts"]):
-                notes.append(f"summary MTS {s['mts']:.6g} != max task score of records {m:.6g}")
-        elif run.method in BASELINE_METHODS:
-            notes.append("no `records.jsonl`")
-        return notes
     if not run.rounds:
         return notes
-    if finite(s.get("batches")) and s["batches"] != len(run.rounds):
-        notes.append(f"summary says {s['batches']} batches, `rounds.json` has {len(run.rounds)}")
-    fpe = s.get("frames_per_epoch")
+    if s.batches != len(run.rounds):
+        notes.append(f"summary says {s.batches} batches, `rounds.json` has {len(run.rounds)}")
+    fpe = s.frames_per_epoch
     total = 0
     for entry in run.rounds:
-        for c in entry.get("candidates") or []:
-            key = c.get("job")
-            total += int(c.get("epochs") or 0)
-            if not key:
+        for c in entry.candidates:
+            total += int(c.epochs)
+            if not c.job:
                 continue
-            job = run.jobs.get(key)
+            job = run.jobs.get(c.job)
             if job is None:
-                notes.append(f"job `{key}`: no `result.json`")
+                notes.append(f"job `{c.job}`: no `result.json`")
                 continue
-            if job.get("epochs") != c.get("epochs"):
-                notes.append(
-                    f"job `{key}`: {job.get('epochs')} epochs, its candidate says {c.get('epochs')}"
-                )
-            notes += _check_job(key, job, fpe)
+            if job.epochs != c.epochs:
+                notes.append(f"job `{c.job}`: {job.epochs} epochs, its candidate says {c.epochs}")
+            notes += _check_job(c.job, job, fpe)
     for key, job in run.jobs.items():
         if key.endswith("_winner"):
-            total += int(job.get("epochs") or 0)
+            total += int(job.epochs)
             notes += _check_job(key, job, fpe)
-    if finite(s.get("tts_epochs")) and total != s["tts_epochs"]:
-        notes.append(
-            f"`tts_epochs` = {s['tts_epochs']} but the jobs' epochs sum to {total}"
-        )
+    if total != s.tts_epochs:
+        notes.append(f"`tts_epochs` = {s.tts_epochs} but the jobs' epochs sum to {total}")
     curve = best_so_far_curve(run)
     top = max(curve.y) if curve.y else math.nan
-    if math.isfinite(top) and finite(s.get("mts")) and not math.isclose(top, s["mts"]):
+    if math.isfinite(top) and finite(s.mts) and not math.isclose(top, s.mts):
         notes.append(
-            f"summary MTS {s['mts']:.6g} != best task score over all jobs {top:.6g} "
+            f"summary MTS {s.mts:.6g} != best task score over all jobs {top:.6g} "
             "(a non-winner policy or search trial scored higher than theta_best's lineage)"
         )
     return notes
 
 
-def _check_job(key: str, job: dict[str, Any], fpe: Any) -> list[str]:
+def _check_job(key: str, job: JobResult, fpe: int) -> list[str]:
     notes = []
-    recs = job.get("records") or []
-    epochs = int(job.get("epochs") or 0)
-    search = job.get("search")
-    if finite(fpe) and finite(job.get("frames")) and job["frames"] != epochs * fpe:
-        notes.append(f"job `{key}`: {job['frames']} frames != {epochs} epochs x {fpe}")
-    if job.get("status") != "ok":
+    n = len(job.records)
+    if fpe and job.frames != job.epochs * fpe:
+        notes.append(f"job `{key}`: {job.frames} frames != {job.epochs} epochs x {fpe}")
+    if job.status != "ok":
         return notes
-    if search:
-        n_post = epochs - int(search.get("total_epochs") or 0)
-        best_i = _best_trial(search)
-        te = next(
-            (int(t.get("epochs") or 0) for t in search.get("trials") or []
-             if t.get("index") == best_i),
-            None,
-        )
-        if te is not None and len(recs) != te + n_post:
+    epochs = [r.get("epoch") for r in job.records]
+    if epochs != sorted(set(epochs)) and not job.search:
+        notes.append(f"job `{key}`: its records' epochs are not strictly increasing")
+    if job.search:
+        n_post = job.epochs - int(job.search.total_epochs)
+        best = job.search.best_trial()
+        if best is not None and n != best.epochs + n_post:
             notes.append(
-                f"job `{key}`: {len(recs)} records, expected best trial's {te} + {n_post} post epochs"
+                f"job `{key}`: {n} records, expected best trial's {best.epochs} + {n_post} "
+                "post epochs"
             )
-    elif len(recs) != epochs:
-        notes.append(f"job `{key}`: {len(recs)} records for {epochs} epochs")
+    elif n != job.epochs:
+        notes.append(f"job `{key}`: {n} records for {job.epochs} epochs")
     return notes

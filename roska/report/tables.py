@@ -36,6 +36,47 @@ def mean_std(values: Iterable[float]) -> tuple[float, float, int]:
     return mean, math.sqrt(var), n
 
 
+#: fewer seeds than this are marked anecdotal in the tables
+MIN_SEEDS = 3
+
+
+def t_quantile(df: int, level: float = 0.95) -> float:
+    """The two-sided Student-t critical value for ``df`` degrees of freedom."""
+    from scipy.stats import t
+
+    return float(t.ppf(0.5 + level / 2, df))
+
+
+def mean_ci(values: Iterable[float], level: float = 0.95) -> tuple[float, float, int]:
+    """Mean and the half-width of its t-interval over the finite ``values``.
+
+    Returns:
+        ``(mean, half_width, n)``: the interval is ``mean ± half_width`` with ``n - 1``
+        degrees of freedom; ``half_width`` is NaN for ``n < 2``, both NaN for 0.
+    """
+    mean, std, n = mean_std(values)
+    if n < 2:
+        return mean, math.nan, n
+    return mean, t_quantile(n - 1, level) * std / math.sqrt(n), n
+
+
+def paired_differences(a: dict[Any, float], b: dict[Any, float]) -> list[float]:
+    """``a[k] - b[k]`` for the keys (seeds) both have with finite values, in key order."""
+    keys = sorted(k for k in a.keys() & b.keys() if finite(a[k]) and finite(b[k]))
+    return [a[k] - b[k] for k in keys]
+
+
+def fmt_mean_ci(mean: float, half: float, n: int, show_n: bool = True) -> str:
+    """``"2.00 ± 1.41 (n=3)"``: mean ± 95% t-interval half-width; n < 3 is marked anecdotal."""
+    if n == 0 or not math.isfinite(mean):
+        return DASH
+    d = _decimals(mean, half)
+    text = f"{mean:.{d}f}" + (f" ± {half:.{d}f}" if math.isfinite(half) else "")
+    if not show_n:
+        return text
+    return text + (f" (n={n})" if n >= MIN_SEEDS else f" (n={n}, anecdotal)")
+
+
 def _decimals(*values: float) -> int:
     """2 decimals, or enough to show 2 significant digits of values under 0.1 (at most 8)."""
     m = max((abs(v) for v in values if math.isfinite(v)), default=0.0)

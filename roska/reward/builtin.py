@@ -23,12 +23,17 @@ class HumanReward:
 
 
 class SparseReward:
-    """The task score itself (the paper's sparse fitness ``F``), one term ``task_score``."""
+    """The sparse fitness ``F`` as a per-step reward, one term ``task_score``.
+
+    It is the step's own score (``step_score``: the speed towards the target, the drawer being
+    open, the goals reached so far), not the episode statistic some tasks report as their task
+    score (a held success rate is no signal for the step that earned it).
+    """
 
     name = "sparse"
 
     def __call__(self, state: Mapping[str, Any]) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
-        score = state["task_score"]
+        score = state["step_score"] if "step_score" in state else state["task_score"]
         return score, {"task_score": score}
 
 

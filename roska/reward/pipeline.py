@@ -14,6 +14,7 @@ execution-error feedback for that candidate.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -21,21 +22,26 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 
+from roska.records import DryRunRecord, RewardCheck, sha256_file
 from roska.reward.compile import CompiledReward, check_name, compile_reward, dry_run
+from roska.reward.errors import RewardError
 from roska.reward.extract import extract_code
 
 if TYPE_CHECKING:
-    from roska.envs.base import BatchedTask
+    from roska.envs.base import BatchedTask, FieldSpec
 
 
-def _fresh_task(task: BatchedTask | str, num_envs: int, seed: int) -> BatchedTask:
+def _fresh_task(
+    task: BatchedTask | str, num_envs: int, seed: int, kwargs: Mapping[str, Any] | None = None
+) -> BatchedTask:
     from roska.envs import make_task
 
+    kwargs = dict(kwargs or {})
     if isinstance(task, str):
-        return make_task(task, num_envs=num_envs, seed=seed)
-    # A fresh copy of the task's class (default configuration), so the given task's episodes,
-    # which may be training, are not disturbed.
-    return type(task)(num_envs=num_envs, seed=seed)
+        return make_task(task, num_envs=num_envs, seed=seed, nthread=1, **kwargs)
+    # A fresh copy of the task's class, so the given task's episodes, which may be training,
+    # are not disturbed.
+    return type(task)(num_envs=num_envs, seed=seed, nthread=1, **kwargs)
 
 
 def sample_reward_state(
@@ -43,6 +49,7 @@ def sample_reward_state(
     num_envs: int = 16,
     steps: int = 20,
     seed: int = 0,
+    kwargs: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """A realistic batch of reward-input state: a real env after a few random steps.
 
@@ -54,13 +61,15 @@ def sample_reward_state(
         num_envs: batch size ``N``.
         steps: random-action steps before the state is taken.
         seed: seeds the task and the actions.
+        kwargs: the task's constructor kwargs (a run's ``task.kwargs``: the dry run must see
+            the task the run trains on).
 
     Returns:
         ``{name: tensor [N, ...] or float}`` for every field of the task's
         ``reward_state_spec`` (tensors cloned), plus ``task_score [N]`` of the last step, as the
         reward transform passes it.
     """
-    env = _fresh_task(task, num_envs, seed)
+    env = _fresh_task(task, num_envs, seed, kwargs)
     try:
         return _rollout_state(env, steps, seed)
     finally:
@@ -99,7 +108,12 @@ def _spec_and_state(
     else:
         spec = task.reward_state_spec
         if state is None:
-            state = sample_reward_state(task, num_envs=num_envs)
+            from roska.envs.card import TaskCard
+
+            if isinstance(task, TaskCard):
+                state = sample_reward_state(task.name, num_envs=num_envs, kwargs=task.kwargs)
+            else:
+                state = sample_reward_state(task, num_envs=num_envs)
     return spec, state, _batch_size(state, spec)
 
 
@@ -226,4 +240,82 @@ def reward_from_file(
     )
 
 
-__all__ = ["reward_from_file", "reward_from_reply", "reward_from_source", "sample_reward_state"]
+def record_check(reward: CompiledReward, check_path: str | os.PathLike[str]) -> RewardCheck:
+    """Save a reward that passed its checks as a :class:`~roska.records.RewardCheck`.
+
+    The compiled TorchScript function is saved beside the record (``<name>.ts``), so a job
+    loads it with ``torch.jit.load`` instead of re-running the static checks, the compile and
+    the dry run.
+
+    Args:
+        reward: a dry-run reward (:func:`reward_from_reply`/:func:`reward_from_source`).
+        check_path: where the record goes (``<name>.check.json`` by convention).
+    """
+    if reward.report is None:
+        raise ValueError(f"reward {reward.name!r} has not passed its dry run")
+    check_path = Path(check_path)
+    script = check_path.with_name(f"{reward.name}.ts")
+    reward.fn.save(str(script))
+    report = dataclasses.asdict(reward.report)
+    rec = RewardCheck(
+        name=reward.name,
+        code_path=str(Path(reward.path).resolve()),
+        sha256=sha256_file(reward.path),
+        script_path=str(script.resolve()),
+        script_sha256=sha256_file(script),
+        function_name=reward.function_name,
+        arg_names=list(reward.arg_names),
+        dry_run=DryRunRecord.from_json(report),
+    )
+    rec.save(check_path)
+    return rec
+
+
+def load_checked_reward(
+    check_path: str | os.PathLike[str], spec: Mapping[str, FieldSpec]
+) -> CompiledReward:
+    """The reward of a :class:`~roska.records.RewardCheck`, after verifying its hashes.
+
+    Nothing is checked, compiled or dry-run again: the code and the TorchScript file must be
+    the bytes that passed (their SHA-256 equal the record's), and the signature must still name
+    fields of ``spec``.
+
+    Raises:
+        RecordError: the record is missing or of another schema version.
+        RewardError: a file changed since it was checked, or the signature does not fit
+            ``spec``.
+    """
+    rec = RewardCheck.load(check_path)
+    for what, path, digest in (("code", rec.code_path, rec.sha256),
+                               ("TorchScript file", rec.script_path, rec.script_sha256)):
+        if not Path(path).is_file():
+            raise RewardError(f"reward {rec.name!r}: its checked {what} `{path}` is missing")
+        if sha256_file(path) != digest:
+            raise RewardError(
+                f"reward {rec.name!r}: its {what} `{path}` changed after it was checked "
+                "(SHA-256 differs from its check record); check it again"
+            )
+    unknown = [a for a in rec.arg_names if a not in spec]
+    if unknown:
+        raise RewardError(f"reward {rec.name!r} takes {unknown}, which the task's state lacks")
+    fn = torch.jit.load(rec.script_path)
+    return CompiledReward(
+        rec.name,
+        rec.function_name,
+        tuple(rec.arg_names),
+        Path(rec.code_path).read_text(encoding="utf-8"),
+        Path(rec.code_path),
+        fn,
+        frozenset(a for a in rec.arg_names if spec[a].kind == "float"),
+        frozenset(a for a in rec.arg_names if spec[a].kind == "tensor" and spec[a].batched),
+    )
+
+
+__all__ = [
+    "load_checked_reward",
+    "record_check",
+    "reward_from_file",
+    "reward_from_reply",
+    "reward_from_source",
+    "sample_reward_state",
+]

@@ -48,6 +48,7 @@ class TaskEnv(EnvBase):
             observation=Unbounded(shape=(n, task.observation_dim), dtype=torch.float32),
             reward_state=state_spec,
             task_score=Unbounded(shape=(n, 1), dtype=torch.float32),
+            step_score=Unbounded(shape=(n, 1), dtype=torch.float32),
             shape=(n,),
         )
         self.action_spec = Bounded(-1.0, 1.0, shape=(n, task.action_dim), dtype=torch.float32)
@@ -77,6 +78,7 @@ class TaskEnv(EnvBase):
             observation=obs,
             reward_state=self._state_td(),
             task_score=torch.zeros(*n, 1),
+            step_score=torch.zeros(*n, 1),
             done=false,
             terminated=false.clone(),
             truncated=false.clone(),
@@ -92,6 +94,7 @@ class TaskEnv(EnvBase):
             observation=out.observation,
             reward_state=self._state_td(),
             task_score=score,
+            step_score=out.step_score.unsqueeze(-1),
             reward=score.clone(),
             done=term | trunc,
             terminated=term,

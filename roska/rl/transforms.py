@@ -62,6 +62,7 @@ class RewardTransform(Transform):
     def _probe_terms(self, reward: RewardFunction) -> list[str]:
         state = dict(self._task.reward_state)
         state["task_score"] = torch.zeros(self._num_envs)
+        state["step_score"] = torch.zeros(self._num_envs)
         _, terms = reward(state)
         return list(terms)
 
@@ -79,6 +80,7 @@ class RewardTransform(Transform):
         state: dict[str, Any] = dict(next_td.get("reward_state").items())
         state.update(self._constants)
         state["task_score"] = next_td.get("task_score").reshape(next_td.batch_size)
+        state["step_score"] = next_td.get("step_score").reshape(next_td.batch_size)
         return state
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:

@@ -1,4 +1,4 @@
-"""FrankaCabinet: determinism, shapes, the drawer score, control, human reward by hand."""
+"""FrankaCabinet: determinism, shapes, the per-episode score, control, human reward by hand."""
 
 import math
 import re
@@ -98,7 +98,8 @@ def _set_drawer(t, openings):
     t._compute(None)
 
 
-def test_task_score_is_drawer_open_beyond_039():
+def test_success_is_drawer_open_beyond_039():
+    # the per-step indicator; the task score holds it per episode (tests below)
     t = make_task("franka_cabinet", num_envs=3, seed=0)
     _set_drawer(t, [0.40, 0.30, 0.0])
     assert t._task_score().tolist() == [1.0, 0.0, 0.0]
@@ -218,4 +219,113 @@ def test_gymnasium_make_vec_and_render():
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (72, 96, 3) and frame.std() > 5
+    env.close()
+
+
+# -- the task score: success of the last finished episode, held between episode ends ----------
+def _open_drawer(t, copy):
+    """Pull copy ``copy``'s top drawer fully open (at rest): the next step ends its episode."""
+    t._qpos[copy, int(t._cab_qadr[3])] = 0.4
+    t._qvel[copy, int(t._cab_dadr[3])] = 0.0
+
+
+def _scripted_episodes(opens, steps, n=3, max_episode_steps=5, open_after=2, seed=0):
+    """Zero actions; copy ``i`` opens the drawer in its episode ``e`` when ``opens(i, e)``.
+
+    The drawer is opened once the episode has run ``open_after`` steps, so a successful episode
+    ends on its step ``open_after + 1``, a failed one on its step ``max_episode_steps`` (time
+    limit). Finished copies are reset after each step, as the adapters do.
+
+    Returns:
+        ``(task_score [steps, N], per-step indicator [steps, N], episodes ended [N])``.
+    """
+    t = make_task("franka_cabinet", num_envs=n, seed=seed, max_episode_steps=max_episode_steps)
+    episode = [0] * n
+    scores, indicators = [], []
+    for _ in range(steps):
+        for i in range(n):
+            if int(t.progress_buf[i]) == open_after and opens(i, episode[i]):
+                _open_drawer(t, i)
+        out = t.step(torch.zeros(n, 9))
+        scores.append(out.task_score.clone())
+        indicators.append(t._task_score())
+        done = out.terminated | out.truncated
+        assert torch.equal(out.task_score, t.last_episode_success)
+        for i in np.flatnonzero(done.numpy()):
+            episode[i] += 1
+        if done.any():
+            t.reset(done)
+            assert torch.equal(t.last_episode_success, out.task_score), "a reset keeps the score"
+    return torch.stack(scores), torch.stack(indicators), episode
+
+
+def test_task_score_holds_the_last_episodes_success():
+    # copy 0 opens the drawer in every episode, copy 1 never, copy 2 in episodes 0 and 2 only
+    pattern = {0: lambda e: True, 1: lambda e: False, 2: lambda e: e in (0, 2)}
+    scores, _, episodes = _scripted_episodes(lambda i, e: pattern[i](e), steps=11)
+    # by hand (steps counted from 1): a success ends its episode on the episode's step 3, a
+    # failure on its step 5. Copy 0: episodes end on steps 3, 6, 9 -> 0 0 then 1 from step 3.
+    # Copy 1: every episode ends on the time limit -> 0 throughout. Copy 2: episode 0 succeeds
+    # on step 3 (held 1 on steps 3-7), episode 1 fails on step 8 (0 on steps 8-10), episode 2
+    # succeeds on step 11 (1).
+    assert scores[:, 0].tolist() == [0, 0] + [1] * 9
+    assert scores[:, 1].tolist() == [0] * 11
+    assert scores[:, 2].tolist() == [0, 0, 1, 1, 1, 1, 1, 0, 0, 0, 1]
+    assert episodes == [3, 2, 3]
+    # the epoch means: 9/11, 0, 6/11
+    assert scores.mean(0).tolist() == pytest.approx([9 / 11, 0.0, 6 / 11])
+
+
+def test_task_score_of_a_policy_that_always_opens_reads_one():
+    scores, indicator, episodes = _scripted_episodes(lambda i, e: i == 0, steps=60, n=2)
+    assert episodes == [20, 12]
+    # copy 0 opens the drawer in each of its 20 episodes: 0 only before the first one ends
+    assert scores[:, 0].mean().item() == pytest.approx(58 / 60) and scores[:, 0].mean() >= 0.9
+    assert scores[20:, 0].min().item() == 1.0, "an epoch after the first episodes reads 1"
+    assert scores[:, 1].max().item() == 0.0, "never opened: 0"
+    # the per-step indicator (the old score) is 1 on one step per successful episode only
+    assert indicator[:, 0].mean().item() == pytest.approx(20 / 60)
+
+
+def test_task_score_counts_an_unstable_episode_as_a_failure():
+    t = make_task("franka_cabinet", num_envs=2, seed=0, max_episode_steps=50)
+    _open_drawer(t, 0)
+    _open_drawer(t, 1)
+    out = t.step(torch.zeros(2, 9))
+    assert out.terminated.tolist() == [True, True] and out.task_score.tolist() == [1.0, 1.0]
+    t.reset(out.terminated)
+    out = t.step(torch.zeros(2, 9))
+    assert out.task_score.tolist() == [1.0, 1.0], "held while the next episodes run"
+    # copy 0 diverges with its drawer open: its episode ends, and counts as a failure
+    _open_drawer(t, 0)
+    t._qpos[0, int(t._qadr[0])] = np.nan
+    out = t.step(torch.zeros(2, 9))
+    assert out.unstable.tolist() == [True, False] and out.terminated.tolist() == [True, False]
+    assert out.task_score.tolist() == [0.0, 1.0]
+    t.reset(out.terminated)
+    assert t.last_episode_success.tolist() == [0.0, 1.0]
+    t.reset()
+    assert t.last_episode_success.tolist() == [0.0, 0.0], "a reset of all copies starts afresh"
+
+
+def test_task_score_is_deterministic_under_seed():
+    a = _scripted_episodes(lambda i, e: (i + e) % 2 == 0, steps=16, seed=7)
+    b = _scripted_episodes(lambda i, e: (i + e) % 2 == 0, steps=16, seed=7)
+    assert torch.equal(a[0], b[0]) and a[2] == b[2]
+
+
+def test_task_score_is_held_through_gymnasium_autoreset():
+    env = gymnasium.make_vec("roska/FrankaCabinet-v0", num_envs=2, max_episode_steps=4)
+    env.reset(seed=0)
+    task = env.unwrapped.task
+    _open_drawer(task, 0)
+    _, _, term, trunc, info = env.step(np.zeros((2, 9), np.float32))
+    assert term.tolist() == [True, False] and info["task_score"].tolist() == [1.0, 0.0]
+    # copy 0 was auto-reset in that step; its score is held through its next episode
+    seen = []
+    for _ in range(3):
+        _, _, term, trunc, info = env.step(np.zeros((2, 9), np.float32))
+        seen.append(info["task_score"].tolist())
+    assert seen == [[1.0, 0.0]] * 3
+    assert trunc.tolist() == [False, True]  # copy 1's first episode hit the time limit: a failure
     env.close()

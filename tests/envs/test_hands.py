@@ -1,4 +1,4 @@
-"""In-hand reorientation tasks: determinism, shapes, goals and successes, human reward by hand."""
+"""In-hand reorientation: determinism, shapes, goals, successes and their score, human reward."""
 
 import math
 import re
@@ -159,7 +159,8 @@ def test_reaching_the_goal_counts_a_success_and_draws_a_new_goal(name):
     out = t.step(torch.zeros(3, t.action_dim))
     assert quat_axis_angle_distance(t.goal_rot[0:2], goal[0:2]).min() > 1e-3
     assert torch.equal(t.goal_rot[2], goal[2])
-    assert out.task_score[:2].tolist() == [1.0, 1.0], "the count carries on with the new goal"
+    assert t.successes[:2].tolist() == [1.0, 1.0], "the count carries on with the new goal"
+    assert out.task_score.tolist() == [0.0] * 3, "no episode has ended: the score is still 0"
     # a reset clears the counter
     t.reset(torch.tensor([True, False, False]))
     assert t.successes[0].item() == 0.0 and t.successes[1].item() == 1.0
@@ -294,3 +295,95 @@ def test_gymnasium_make_vec_and_render(name):
     frame = env.render()
     assert frame.shape == (72, 96, 3) and frame.std() > 5
     env.close()
+
+
+# -- the task score: IsaacGym's consecutive_successes, a running average over finished episodes --
+def _script_step(t, successes, drop=(), timeout=()):
+    """One zero-action step after setting the success counts ``successes [N]``.
+
+    The episodes of copies ``drop`` end with a fallen cube, those of ``timeout`` at the time
+    limit. Build ``t`` with ``success_tolerance=0.0``, so that the step itself reaches no goal.
+    """
+    t.successes = torch.tensor(successes, dtype=torch.float32)
+    for copy in drop:
+        p = t.goal_pos[copy].double().numpy() + np.array([0.0, 0.0, -0.3])
+        _place_object(t, copy, t.object_rot[copy].tolist(), pos=p)
+    for copy in timeout:
+        t.progress_buf[copy] = t.max_episode_steps - 1
+    return t.step(torch.zeros(t.num_envs, t.action_dim))
+
+
+@pytest.mark.parametrize("name", HANDS)
+def test_task_score_is_the_running_average_of_finished_episodes(name):
+    t = make_task(name, num_envs=3, seed=0, success_tolerance=0.0)
+    scores = []
+    # copies 0 and 1 end their episodes with 3 and 1 successes (a fall, the time limit):
+    # 0.1 * (3 + 1) / 2 + 0.9 * 0 = 0.2, reported by every copy
+    out = _script_step(t, [3.0, 1.0, 0.0], drop=[0], timeout=[1])
+    assert out.terminated.tolist() == [True, False, False]
+    assert out.truncated.tolist() == [False, True, False]
+    assert out.task_score.tolist() == pytest.approx([0.2] * 3)
+    scores.append(out.task_score)
+    t.reset(out.terminated | out.truncated)  # as an adapter does: the average survives
+    assert t.consecutive_successes == pytest.approx(0.2) and t.successes[:2].tolist() == [0.0, 0.0]
+    # no episode ends: unchanged, though copy 2 has reached goals
+    out = _script_step(t, [0.0, 0.0, 2.0])
+    assert not (out.terminated | out.truncated).any()
+    assert out.task_score.tolist() == pytest.approx([0.2] * 3)
+    scores.append(out.task_score)
+    # copy 2 ends with 4: 0.1 * 4 / 1 + 0.9 * 0.2 = 0.58
+    out = _script_step(t, [0.0, 0.0, 4.0], timeout=[2])
+    assert out.truncated.tolist() == [False, False, True]
+    assert out.task_score.tolist() == pytest.approx([0.58] * 3)
+    scores.append(out.task_score)
+    t.reset(out.truncated)
+    # the epoch mean is the running average's mean over the steps: (0.2 + 0.2 + 0.58) / 3
+    assert torch.stack(scores).mean().item() == pytest.approx(0.98 / 3)
+    t.reset()
+    assert t.consecutive_successes == 0.0, "a reset of all copies starts afresh"
+
+
+def test_task_score_averaging_factor_and_unstable_episodes():
+    t = make_task("allegro_hand", num_envs=3, seed=0, success_tolerance=0.0, av_factor=0.5)
+    # copy 0 diverges with 5 successes (its episode counts 0), copy 1 ends with 2, copy 2 runs:
+    # 0.5 * (0 + 2) / 2 + 0.5 * 0 = 0.5
+    t._qpos[0, int(t._hand_qadr[0])] = np.nan
+    out = _script_step(t, [5.0, 2.0, 7.0], timeout=[1])
+    assert out.unstable.tolist() == [True, False, False]
+    assert out.task_score.tolist() == pytest.approx([0.5] * 3)
+    t.reset(out.terminated | out.truncated)
+    # then copy 2 falls with 7: 0.5 * 7 + 0.5 * 0.5 = 3.75
+    out = _script_step(t, [0.0, 0.0, 7.0], drop=[2])
+    assert out.terminated.tolist() == [False, False, True]
+    assert out.task_score.tolist() == pytest.approx([3.75] * 3)
+    with pytest.raises(ValueError, match="av_factor"):
+        make_task("allegro_hand", num_envs=1, av_factor=0.0)
+
+
+def _random_score_rollout(seed, steps=24, n=4):
+    """Random actions and short episodes, finished copies reset as an adapter does.
+
+    Returns the task scores ``[steps, N]`` and the running average recomputed here from the
+    episodes' final success counts (read after the step, before the reset).
+    """
+    t = make_task("shadow_hand", num_envs=n, seed=seed, max_episode_steps=6, success_tolerance=1.2)
+    g = torch.Generator().manual_seed(seed)
+    scores, expected, ema = [], [], 0.0
+    for _ in range(steps):
+        out = t.step(torch.rand(n, t.action_dim, generator=g) * 2 - 1)
+        done = out.terminated | out.truncated
+        final = torch.where(out.unstable, torch.zeros(n), t.successes)
+        if done.any():
+            ema = 0.1 * final[done].mean().item() + 0.9 * ema
+            t.reset(done)
+        scores.append(out.task_score.clone())
+        expected.append(ema)
+    return torch.stack(scores), torch.tensor(expected)
+
+
+def test_task_score_follows_episode_ends_and_is_deterministic():
+    s1, ref = _random_score_rollout(seed=2)
+    s2, _ = _random_score_rollout(seed=2)
+    assert torch.equal(s1, s2)
+    assert torch.allclose(s1, ref[:, None].expand_as(s1), atol=1e-6)
+    assert ref.max() > 0, "some finished episode reached a goal (the check is not vacuous)"

@@ -27,14 +27,7 @@ def cfg_for(*overrides):
 
 
 def _tts(cfg):
-    s, m = cfg.scale, cfg.method
-    return planned_tts(
-        m.name, rounds=s.rounds, samples=s.samples, epochs_eureka=s.epochs_eureka,
-        epochs_init=s.epochs_init, epochs_best=s.epochs_best,
-        epochs_best_first=s.epochs_best_first, epochs_bo=s.epochs_bo, epochs_post=s.epochs_post,
-        epochs_uniform=s.epochs_uniform, bo_evaluations=m.bo_evaluations,
-        uniform_points=m.uniform_points,
-    )
+    return planned_tts(cfg.method, cfg.scale)
 
 
 @pytest.mark.parametrize(
@@ -44,7 +37,13 @@ def _tts(cfg):
         (["method=roska"], 80300, 0.89),
         (["+experiment=roska_tts074"], 66800, 0.74),
         (["+experiment=roska_tts056"], 50400, 0.56),
+        (["method=roska_tts074"], 66800, 0.74),
+        (["method=roska_tts056"], 50400, 0.56),
         (["method=roska_u"], 210000, 2.33),
+        (["method=roska_frozen"], 80300, 0.89),
+        (["method=roska_fixed"], 27500, 0.31),
+        (["method=human"], 3000, 0.03),
+        (["method=sparse"], 3000, 0.03),
     ],
 )
 def test_paper_scale_tts_matches_the_appendix(overrides, epochs, ratio):
@@ -56,7 +55,7 @@ def test_paper_scale_tts_matches_the_appendix(overrides, epochs, ratio):
 def _records(run_dir):
     return (
         json.loads((run_dir / "summary.json").read_text()),
-        json.loads((run_dir / "rounds.json").read_text()),
+        json.loads((run_dir / "rounds.json").read_text())["batches"],
     )
 
 
@@ -71,7 +70,7 @@ def roska_run(tmp_path_factory):
 def test_roska_smoke_records(roska_run):
     cfg, run_dir, summary = roska_run
     s, rounds = _records(run_dir)
-    assert s == json.loads(json.dumps(summary, default=str))
+    assert s == summary.to_json()
     assert len(rounds) == cfg.scale.rounds == s["batches"]
     for e in rounds:
         assert len(e["candidates"]) == cfg.scale.samples
@@ -101,7 +100,7 @@ def test_eureka_smoke(tmp_path):
     cfg = cfg_for("method=eureka", *FAST)
     summary = CoEvolution(cfg, tmp_path).run()
     s, rounds = _records(tmp_path)
-    assert summary["tts_epochs"] == _tts(cfg) == 2 * 2 * 4
+    assert summary.tts_epochs == _tts(cfg) == 2 * 2 * 4
     for e in rounds:
         for c in e["candidates"]:
             assert c["search"] is None and c["epochs"] == cfg.scale.epochs_eureka
@@ -149,9 +148,9 @@ def test_compile_failures_count_toward_k_and_all_failed_batches_are_asked_again(
     assert "no code" in designer.requests[1].messages[-1]["content"].lower() or (
         designer.requests[1].context.error_feedback is not None
     )
-    cands = json.loads((tmp_path / "candidates.json").read_text())
+    cands = json.loads((tmp_path / "candidates.json").read_text())["candidates"]
     assert [c["status"] for c in cands] == ["compile_error"] * 3 + ["ok"]
-    assert summary["failed_candidates"] == 3
+    assert summary.failed_candidates == 3
 
 
 def test_dynamic_population_keeps_best_until_improvement(tmp_path, monkeypatch):
@@ -198,7 +197,8 @@ class KilledAfter(InProcessExecutor):
 
 
 def _comparable(summary):
-    return {k: v for k, v in summary.items() if k not in ("wall_s", "best_reward", "best_checkpoint", "best_history")}
+    return {k: v for k, v in summary.to_json().items()
+            if k not in ("wall_s", "best_reward", "best_checkpoint", "best_history")}
 
 
 def test_resume_after_kill_gives_the_same_summary(tmp_path, roska_run):
@@ -233,3 +233,150 @@ def test_ray_executor_gives_the_same_results(tmp_path, roska_run):
     finally:
         ray.shutdown()
     assert _comparable(got) == _comparable(sequential)
+
+
+# -- methods as rows, baselines on the same path, records, checks once -----------------------
+def _strict_json_files(run_dir):
+    def no_constant(name):
+        raise ValueError(f"non-strict JSON constant {name}")
+
+    files = sorted(run_dir.rglob("*.json"))
+    for f in files:
+        json.loads(f.read_text(), parse_constant=no_constant)
+    return files
+
+
+def test_a_run_with_failed_candidates_writes_only_strict_json(tmp_path):
+    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1")
+    designer = ScriptedDesigner([[BAD, GOOD.format(w=1.0)]])
+    CoEvolution(cfg, tmp_path, designer=designer).run()
+    files = _strict_json_files(tmp_path)
+    names = {f.name for f in files}
+    assert {"summary.json", "rounds.json", "candidates.json", "result.json", "best.json",
+            "reward_b00_a0_k1.check.json"} <= names
+    cands = json.loads((tmp_path / "candidates.json").read_text())["candidates"]
+    assert cands[0]["status"] == "compile_error" and cands[0]["score"] is None
+
+
+def test_each_reward_is_checked_and_dry_run_once_per_candidate(tmp_path, monkeypatch):
+    """One SC-BO candidate with 3 alpha trials, post-training and a winner extension."""
+    import roska.reward.compile as compile_mod
+    import roska.reward.pipeline as pipeline
+
+    calls = {"check": 0, "dry_run": 0}
+    real_check, real_dry = compile_mod.check_source, pipeline.dry_run
+
+    def count_check(*a, **k):
+        calls["check"] += 1
+        return real_check(*a, **k)
+
+    def count_dry(*a, **k):
+        calls["dry_run"] += 1
+        return real_dry(*a, **k)
+
+    monkeypatch.setattr(compile_mod, "check_source", count_check)
+    monkeypatch.setattr(pipeline, "dry_run", count_dry)
+    cfg = cfg_for("method=roska", *FAST, "scale.samples=1")
+    designer = ScriptedDesigner([[GOOD.format(w=1.0)], [GOOD.format(w=2.0)]])
+    CoEvolution(cfg, tmp_path, designer=designer).run()
+    _, rounds = _records(tmp_path)
+    assert len(rounds[1]["candidates"][0]["search"]["trials"]) == 3
+    assert calls == {"check": 2, "dry_run": 2}  # one per candidate, none in the jobs
+
+
+def test_a_tampered_reward_fails_its_job_not_the_run(tmp_path):
+    """A job verifies the hash of the code it was given; a changed file is a clear failure."""
+    from roska.evolution.jobs import TrainJob, run_job
+    from roska.records import RewardSpec
+
+    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1", "scale.samples=1")
+    designer = ScriptedDesigner([[GOOD.format(w=1.0)]])
+    run = CoEvolution(cfg, tmp_path / "run", designer=designer)
+    run.run()
+    check = next((tmp_path / "run" / "rounds").rglob("*.check.json"))
+    code = check.with_name(check.name.replace(".check.json", ".py"))
+    code.write_text(code.read_text() + "\n# edited\n")
+    job = TrainJob(key="j", task=cfg.task, ppo=cfg.ppo, num_envs=4, mujoco_threads=1,
+                   reward=RewardSpec("code", "x", str(check)), seed=0, epochs=1,
+                   out_dir=str(tmp_path / "j"), card=run.card)
+    res = run_job(job)
+    assert res.status == "failed" and "changed after it was checked" in res.reason
+
+
+def test_baseline_is_a_one_job_schedule_that_resumes(tmp_path):
+    cfg = cfg_for("method=human", "scale=smoke", "ppo.update_threads=1", "progress=false")
+    whole = CoEvolution(cfg, tmp_path / "whole").run()
+    assert whole.tts_epochs == whole.planned_tts_epochs == cfg.scale.epochs_eureka
+    assert whole.batches == 1 and whole.candidates == 1 and whole.llm.calls == 0
+    job = json.loads((tmp_path / "whole" / "jobs" / "b00_human" / "result.json").read_text())
+    assert len(job["records"]) == cfg.scale.epochs_eureka
+    with pytest.raises(KeyboardInterrupt):
+        CoEvolution(cfg, tmp_path / "killed", executor=KilledAfter(0)).run()
+    resumed = CoEvolution(cfg, tmp_path / "killed").run()
+    assert _comparable(resumed) == _comparable(whole)
+    _strict_json_files(tmp_path / "whole")
+
+
+def test_roska_frozen_trains_r_best_again_and_asks_once(tmp_path):
+    cfg = cfg_for("method=roska_frozen", *FAST)
+    summary = CoEvolution(cfg, tmp_path).run()
+    _, rounds = _records(tmp_path)
+    assert summary.llm.calls == 1 and summary.tts_epochs == _tts(cfg)
+    best0 = rounds[0]["winner"]
+    for c in rounds[1]["candidates"]:
+        assert c["reward"]["name"] == best0 and len(c["search"]["trials"]) == 3
+    assert not (tmp_path / "rounds" / "b01").exists()
+
+
+def test_eureka_and_roska_get_the_same_batch0_replies(tmp_path, roska_run):
+    _, roska_dir, _ = roska_run
+    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1")
+    CoEvolution(cfg, tmp_path).run()
+    ask = Path("rounds") / "b00" / "ask0"
+    for name in ("request.json", "replies.json"):
+        a = json.loads((tmp_path / ask / name).read_text())
+        b = json.loads((roska_dir / ask / name).read_text())
+        if name == "replies.json":
+            a = [r["text"] for r in a]
+            b = [r["text"] for r in b]
+        assert a == b, name
+
+
+def test_the_task_description_is_the_instruction_the_designer_receives(tmp_path):
+    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1",
+                  "task.description='To make the ant walk backwards slowly'")
+    designer = ScriptedDesigner([[GOOD.format(w=1.0)] * 2])
+    CoEvolution(cfg, tmp_path, designer=designer).run()
+    req = json.loads((tmp_path / "rounds" / "b00" / "ask0" / "request.json").read_text())
+    assert "To make the ant walk backwards slowly" in json.dumps(req["messages"])
+
+
+def test_the_dry_run_sees_the_runs_task_kwargs(tmp_path):
+    from roska.envs import make_task
+
+    cfg = cfg_for("method=eureka", *FAST, "task.kwargs.frame_skip=2")
+    run = CoEvolution(cfg, tmp_path, designer=ScriptedDesigner([]))
+    want = make_task("ant", num_envs=1, frame_skip=2).dt
+    assert want != make_task("ant", num_envs=1).dt
+    assert run._dry_state()["dt"] == pytest.approx(want)
+    assert run.card.kwargs["frame_skip"] == 2
+
+
+def test_budget_expressions_and_rows():
+    from roska.config import ConfigError, MethodConfig, ScaleConfig
+    from roska.metrics import sequential_epochs
+
+    s = ScaleConfig(epochs_eureka=150, epochs_init=25, epochs_best=125, epochs_best_first=0,
+                    epochs_bo=10, epochs_post=15, rounds=5, samples=6)
+    assert [s.budget(e) for e in ("none", "0", "7", "init", "best_first", "best*0.52")] == [
+        0, 0, 7, 25, 125, 65]
+    with pytest.raises(ConfigError, match="budget 'nope'"):
+        s.budget("nope")
+    row = MethodConfig(name="mine", first="init", search="fixed", search_epochs="bo",
+                       post="post", extend_first="none", extend="best*0.2", samples=2, rounds=3)
+    row.validate()
+    # batch 0: 2 x 25; later: 2 x (1 x 10 + 15) + 25, twice
+    assert planned_tts(row, s) == 50 + 2 * (50 + 25)
+    assert sequential_epochs(row, s) == 25 + 2 * (10 + 15 + 25)
+    with pytest.raises(ConfigError, match="method.revise"):
+        MethodConfig(name="h", rewards="human", rounds=2).validate()

@@ -20,7 +20,7 @@ def _cfg(name):
 
 
 def test_configs_validate():
-    assert _cfg("offline").provider == "offline"
+    assert _cfg("offline").provider == "offline" and _cfg("offline").drift == 0.3
     assert _cfg("openai").model == "gpt-4o" and _cfg("openai").api_key_env == "OPENAI_API_KEY"
     assert _cfg("anthropic").model.startswith("anthropic/")
     assert _cfg("ollama").api_base == "http://localhost:11434"

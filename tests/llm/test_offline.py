@@ -111,7 +111,7 @@ def test_diversity(tasks):
         term_sets = {tuple(d.names) for d in designs}
         weights = {tuple(c.weight for c in d.terms) for d in designs}
         assert max(len(term_sets), len(weights)) >= 4
-        assert len({d.signature() for d in designs}) == K
+        assert len({d.fingerprint() for d in designs}) == K
 
 
 # -- every reply compiles and runs on the real state ----------------------------------------
@@ -140,9 +140,9 @@ def _all_rounds(designer, ctx_of, state, num_envs, directory):
         )
     )
     texts += [r.text for r in fb] + [r.text for r in err]
-    assert {d.origin for d in _designs(fb)} <= {"refine", "explore"}
+    assert {d.origin for d in _designs(fb)} == {"refine"}
     assert [d.sample for d in _designs(fb)] == list(range(K))
-    assert _designs(fb)[0].signature() != _designs(init)[0].signature()  # changed by feedback
+    assert _designs(fb)[0].fingerprint() != _designs(init)[0].fingerprint()  # changed by feedback
     for t in texts:
         check_reward_runs(t, state, num_envs, directory)
     return texts
@@ -239,22 +239,25 @@ def test_design_comment_roundtrip(ant_spec):
 
 
 # -- feedback rules -------------------------------------------------------------------------
-def _canonical_code(spec, name="ant"):
-    (r,) = OfflineDesigner(0).generate(_request(_ctx(name, spec), n=1))
-    return extract_python(r.text), parse_design(r.text)
+#: a human-like ant design (the library's default transforms and constants), as a best reward
+REFERENCE = (
+    ("progress", "linear", 1.0),
+    ("heading", "linear", 0.5),
+    ("upright", "linear", 0.1),
+    ("alive", "linear", 0.5),
+    ("energy", "linear", 0.05),
+    ("action_cost", "linear", 0.02),
+    ("joint_limit", "linear", 0.2),
+)
+
+
+def _reference_code(spec):
+    best = Design("locomotion", "ant", [TermChoice(*t) for t in REFERENCE])
+    return render_code(best, spec), best
 
 
 def test_dominant_term_is_rescaled(ant_spec):
-    code, best = _canonical_code(ant_spec)
-    assert best.names == [
-        "progress",
-        "heading",
-        "upright",
-        "alive",
-        "energy",
-        "action_cost",
-        "joint_limit",
-    ]
+    code, best = _reference_code(ant_spec)
     recs = _records(
         {
             "progress": (0.1, 1.0),
@@ -275,8 +278,8 @@ def test_dominant_term_is_rescaled(ant_spec):
         assert d.term("energy").transform == "linear"
     # others / |mean| = 1.5 / 50 -> clipped at 0.05
     assert designs[0].term("energy").weight == pytest.approx(old * 0.05)
-    assert "dwarfs" in prose[0]
-    assert designs[0].origin == "refine" and {d.origin for d in designs[1:]} == {"explore"}
+    assert all("dwarfs" in p for p in prose)
+    assert {d.origin for d in designs} == {"refine"}
 
 
 def test_flat_terms_get_a_new_temperature_or_are_dropped(ant_spec, tmp_path, tasks):
@@ -307,7 +310,7 @@ def test_flat_terms_get_a_new_temperature_or_are_dropped(ant_spec, tmp_path, tas
         assert h.temperature == pytest.approx(3.0)  # factor -ln(2e-4)/ln 2 = 12.3, clipped to 10
         assert d.term("joint_limit") is None
         assert d.term("progress") is not None
-    assert designs[0].term("alive") == best.term("alive")
+    assert all(d.term("alive") is not None for d in designs)  # exempt: never dropped by a rule
     assert "drop it" in prose[0] and "temperature 0.3 -> 3" in prose[0]
     check_reward_runs(
         "```python\n" + render_code(designs[0], ant_spec) + "```",
@@ -345,18 +348,25 @@ def test_flat_saturated_tanh_and_threshold():
 
 
 def test_near_zero_task_score_triggers_a_rewrite(ant_spec, tmp_path, tasks):
-    code, best = _canonical_code(ant_spec)
+    code, best = _reference_code(ant_spec)
     recs = _records(
         {n: (0.1 * (i + 1), 0.2 * (i + 1)) for i, n in enumerate(best.names)}, score=(0.001, -0.004)
     )
     designs, prose = OfflineDesigner(0).design(_feedback_ctx("ant", ant_spec, code, recs), K)
     assert all(d.origin == "rewrite" for d in designs)
-    assert all(d.signature() != best.signature() for d in designs)
-    primary = [c for c in designs[0].terms if c.name in ("progress", "forward_velocity")]
-    assert len(primary) == 1 and (primary[0].name, primary[0].transform) != ("progress", "linear")
-    p = LOCOMOTION.term(primary[0].name).transform(primary[0].transform)
-    assert primary[0].weight == pytest.approx(2.0 * p.weight)
-    assert designs[0].term("energy").weight == pytest.approx(0.5 * best.term("energy").weight)
+    assert all(d.fingerprint() != best.fingerprint() for d in designs)
+    combos = set()
+    for d in designs:
+        (primary,) = [c for c in d.terms if c.name in ("progress", "forward_velocity")]
+        assert (primary.name, primary.transform) != ("progress", "linear")
+        combos.add((primary.name, primary.transform))
+        p = LOCOMOTION.term(primary.name).transform(primary.transform)
+        assert 2.0 * p.weight_range[0] <= primary.weight <= 2.0 * p.weight_range[1]  # emphasised
+        for c in d.terms:  # penalties halved
+            t = LOCOMOTION.term(c.name)
+            if t.sense in ("cost", "distance"):
+                assert c.weight <= 0.5 * t.transform(c.transform).weight_range[1] + 1e-9
+    assert len(combos) >= 2  # the other task-term/transform combinations, in drawn order
     assert "rewrite" in prose[0]
     replies = OfflineDesigner(0).generate(_request(_feedback_ctx("ant", ant_spec, code, recs)))
     for r in replies:
@@ -364,16 +374,17 @@ def test_near_zero_task_score_triggers_a_rewrite(ant_spec, tmp_path, tasks):
 
 
 def test_no_rule_fires_strengthens_the_task_term(ant_spec):
-    code, best = _canonical_code(ant_spec)
+    code, best = _reference_code(ant_spec)
     recs = _records(
         {n: (0.05 * (i + 1), 0.1 * (i + 1)) for i, n in enumerate(best.names) if n != "alive"}
         | {"alive": (0.5, 0.5)},
         score=(0.5, 2.0),
     )
-    designs, _ = OfflineDesigner(0).design(_feedback_ctx("ant", ant_spec, code, recs), K)
-    assert designs[0].term("progress").weight == pytest.approx(1.25)
-    assert [c.name for c in designs[0].terms] == best.names
-    assert len({d.signature() for d in designs}) == K
+    designs, prose = OfflineDesigner(0).design(_feedback_ctx("ant", ant_spec, code, recs), K)
+    for d, p in zip(designs, prose, strict=True):
+        assert 1.2 - 1e-6 <= d.term("progress").weight <= 2.5 + 1e-6  # drawn upwards from 1.0
+        assert "strengthen the task-aligned `progress`" in p
+    assert len({d.fingerprint() for d in designs}) == K
 
 
 def test_code_without_design_line_is_rewritten(ant_spec):
@@ -388,11 +399,11 @@ def test_code_without_design_line_is_rewritten(ant_spec):
 
 
 def test_error_feedback_starts_from_scratch(ant_spec):
-    code, best = _canonical_code(ant_spec)
+    code, best = _reference_code(ant_spec)
     ctx = _ctx("ant", ant_spec, round_index=2, error_feedback="TypeError: x", failed_code=code)
     designs, prose = OfflineDesigner(0).design(ctx, 4)
     assert all(d.origin == "fresh" and d.round == 2 for d in designs)
-    assert all(d.signature() != best.signature() for d in designs)
+    assert all(d.fingerprint() != best.fingerprint() for d in designs)
     assert "from scratch" in prose[0]
 
 
@@ -412,3 +423,23 @@ def test_rule_helpers():
     assert score_near_zero(SeriesStats((0.0, 0.01), 0.02, 0.01, -0.03))
     assert not score_near_zero(SeriesStats((0.0, 0.3), 0.3, 0.1, 0.0))
     assert torch.__version__  # torch is importable alongside (scripting tests rely on it)
+
+
+@pytest.mark.parametrize("name", sorted(TASKS))
+def test_every_term_and_transform_passes_the_pipeline(name, tasks, tmp_path):
+    """Each available term with each of its transforms (a revision may draw any of them)."""
+    pipeline = pytest.importorskip("roska.reward.pipeline")
+    task = tasks[name]
+    spec = task.reward_state_spec
+    fam = family_for(spec)
+    avail = fam.available(spec)
+    state = dict(task.reward_state)
+    state["task_score"] = torch.zeros(task.num_envs)
+    texts = []
+    for j in range(max(len(t.transforms) for t in avail)):
+        terms = []
+        for t in avail:
+            tr = t.transforms[j % len(t.transforms)]
+            terms.append(TermChoice(t.name, tr.name, tr.weight, tr.temperature))
+        texts.append("```python\n" + render_code(Design(fam.name, name, terms), spec) + "```\n")
+    _pipeline_accepts(pipeline, texts, task, state, tmp_path)

@@ -129,3 +129,20 @@ def test_reward_cannot_write_into_the_task_state():
     reward_transform(env).set_reward(Writer())
     env.rollout(2, break_when_any_done=False)
     assert task.root_states[:, 2].abs().sum() > 0  # torso heights intact
+
+
+def test_sparse_reward_trains_on_the_per_step_score_not_the_episode_statistic():
+    """FrankaCabinet reports a held success rate as its task score; the sparse reward is the
+    step's own success signal."""
+    from roska.reward.builtin import SparseReward
+
+    held = torch.tensor([1.0, 1.0, 0.0])
+    step = torch.tensor([0.0, 1.0, 0.0])
+    total, terms = SparseReward()({"task_score": held, "step_score": step})
+    assert torch.equal(total, step) and list(terms) == ["task_score"]
+    total, _ = SparseReward()({"task_score": held})  # a state without it: the task score
+    assert torch.equal(total, held)
+    task = make_task("franka_cabinet", num_envs=2, seed=0, nthread=1)
+    env = make_env(task, SparseReward())
+    td = env.rollout(3)
+    assert td["next", "step_score"].shape == td["next", "task_score"].shape == (2, 3, 1)

@@ -1,0 +1,511 @@
+"""The run directory's records: one typed dataclass per file kind, one JSON form, one version.
+
+Everything a run writes about itself goes through this module, and everything that reads a run
+(``roska.report``, resume) reads through it::
+
+    <run>/config.yaml                      the resolved config (Hydra's YAML)
+    <run>/summary.json                     Summary           (written when the run ends)
+    <run>/rounds.json                      RoundsFile        (every batch, updated as they end)
+    <run>/candidates.json                  CandidatesFile    (every candidate of the run)
+    <run>/best/best.json                   BestRecord        (+ policy.pt, reward.py)
+    <run>/rounds/bNN/askA/<name>.check.json  RewardCheck     (a reward that passed its checks)
+    <run>/jobs/<key>/result.json           JobResult         (+ state.pt)
+
+JSON is strict (``json.loads`` of any file parses under ``python -m json.tool``): a non-finite
+float is written as ``null`` and read back as ``nan``; a record's ``status`` says why it has no
+score. Each file carries ``schema_version``; a file of another version raises
+:class:`RecordError` naming the file and both versions.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import types
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+#: Version of the record layout this roska writes and reads.
+SCHEMA_VERSION = 2
+
+R = TypeVar("R", bound="Record")
+
+
+class RecordError(ValueError):
+    """A run record is missing, unreadable, or of another schema version; the message says which."""
+
+
+# -- strict JSON -----------------------------------------------------------------------------------
+def strict(obj: Any) -> Any:
+    """``obj`` with every non-finite float replaced by ``None`` (JSON has no NaN or inf)."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, Mapping):
+        return {str(k): strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [strict(v) for v in obj]
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def write_json(path: str | os.PathLike[str], obj: Any) -> None:
+    """Write ``obj`` as strict JSON, atomically (a temporary file, then ``os.replace``)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(strict(obj), indent=1, allow_nan=False))
+    os.replace(tmp, path)
+
+
+def read_json(path: str | os.PathLike[str]) -> Any:
+    """Parse a JSON file; a missing or malformed file is a :class:`RecordError` naming it."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        raise RecordError(f"{path}: missing") from None
+    except (OSError, ValueError) as err:
+        raise RecordError(f"{path}: unreadable ({type(err).__name__}: {err})") from None
+
+
+def sha256_file(path: str | os.PathLike[str]) -> str:
+    """Hex SHA-256 of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _nan_if_none(x: Any) -> float:
+    return math.nan if x is None else float(x)
+
+
+def _from_value(tp: Any, value: Any, where: str) -> Any:
+    """``value`` (parsed JSON) as type ``tp``: records recursively, ``null`` floats as NaN."""
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            return None
+        return _from_value(args[0], value, where) if len(args) == 1 else value
+    if tp is float:
+        return _nan_if_none(value)
+    if isinstance(tp, type) and issubclass(tp, Record):
+        if not isinstance(value, Mapping):
+            raise RecordError(f"{where}: expected an object, got {type(value).__name__}")
+        return tp._from_mapping(value, where)
+    if origin is list:
+        (arg,) = typing.get_args(tp) or (Any,)
+        if not isinstance(value, list):
+            raise RecordError(f"{where}: expected a list, got {type(value).__name__}")
+        return [_from_value(arg, v, f"{where}[{i}]") for i, v in enumerate(value)]
+    if origin is dict:
+        _, arg = typing.get_args(tp) or (str, Any)
+        if not isinstance(value, Mapping):
+            raise RecordError(f"{where}: expected an object, got {type(value).__name__}")
+        return {k: _from_value(arg, v, f"{where}.{k}") for k, v in value.items()}
+    return value
+
+
+@dataclasses.dataclass
+class Record:
+    """Base of every record: ``to_json``/``from_json`` through the dataclass's type hints."""
+
+    def to_json(self) -> dict[str, Any]:
+        """The record as strict-JSON-ready data (non-finite floats as ``None``)."""
+        return strict(dataclasses.asdict(self))
+
+    @classmethod
+    def _from_mapping(cls: type[R], data: Mapping[str, Any], where: str) -> R:
+        hints = typing.get_type_hints(cls)
+        kwargs = {}
+        for f in dataclasses.fields(cls):
+            if f.name in data:
+                kwargs[f.name] = _from_value(hints[f.name], data[f.name], f"{where}.{f.name}")
+            elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise RecordError(f"{where}: field {f.name!r} missing")
+        return cls(**kwargs)
+
+    @classmethod
+    def from_json(cls: type[R], data: Any, where: str = "") -> R:
+        """Build from parsed JSON; wrong shapes are a :class:`RecordError` naming ``where``."""
+        if not isinstance(data, Mapping):
+            raise RecordError(f"{where or cls.__name__}: expected an object")
+        return cls._from_mapping(data, where or cls.__name__)
+
+
+@dataclasses.dataclass
+class FileRecord(Record):
+    """A record that is a whole file: written with its ``schema_version``, checked on read."""
+
+    schema_version: int = SCHEMA_VERSION
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the record (strict JSON, atomic) and return its path."""
+        self.schema_version = SCHEMA_VERSION
+        write_json(path, self.to_json())
+        return Path(path)
+
+    @classmethod
+    def load(cls: type[R], path: str | os.PathLike[str]) -> R:
+        """Read a record file; another schema version is a clear :class:`RecordError`."""
+        data = read_json(path)
+        if not isinstance(data, Mapping):
+            raise RecordError(f"{path}: expected a JSON object (written by another roska?)")
+        version = data.get("schema_version", 1)
+        if version != SCHEMA_VERSION:
+            raise RecordError(
+                f"{path}: written by roska's run-record schema version {version}; this roska "
+                f"reads version {SCHEMA_VERSION}. Re-run it, or read it with the roska that "
+                "wrote it."
+            )
+        return cls.from_json(data, str(path))
+
+
+# -- rewards ---------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class RewardSpec(Record):
+    """What a policy trains on: ``builtin`` (``human``/``sparse``) or ``code`` (a checked reward).
+
+    Attributes:
+        kind: ``"builtin"`` or ``"code"``.
+        name: the built-in's name, or the candidate's name.
+        check: for ``code``: the path of its :class:`RewardCheck` file.
+    """
+
+    kind: str
+    name: str
+    check: str | None = None
+
+
+@dataclasses.dataclass
+class TermStatsRecord(Record):
+    """Statistics of one reward term (or the total) over the dry run's batch."""
+
+    mean: float
+    min: float
+    max: float
+
+
+@dataclasses.dataclass
+class DryRunRecord(Record):
+    """What the dry run measured (:class:`roska.reward.compile.DryRunReport` as data)."""
+
+    num_envs: int
+    total: TermStatsRecord
+    terms: dict[str, TermStatsRecord]
+    elapsed_s: float
+
+
+@dataclasses.dataclass
+class RewardCheck(FileRecord):
+    """A reward that passed the static checks, the TorchScript compile and the dry run, once.
+
+    Jobs load the reward from this record (after verifying both hashes) instead of checking it
+    again: the compiled function is the saved TorchScript file, not the code re-imported.
+
+    Attributes:
+        name: the candidate's name.
+        code_path: the checked module file.
+        sha256: SHA-256 of ``code_path``'s bytes.
+        script_path: the saved TorchScript function (``torch.jit.load`` gives it back).
+        script_sha256: SHA-256 of ``script_path``'s bytes.
+        function_name: the reward function's name in the code.
+        arg_names: its parameters (reward-state names, in order): the signature.
+        dry_run: the dry run's measurements.
+    """
+
+    name: str = ""
+    code_path: str = ""
+    sha256: str = ""
+    script_path: str = ""
+    script_sha256: str = ""
+    function_name: str = "compute_reward"
+    arg_names: list[str] = dataclasses.field(default_factory=list)
+    dry_run: DryRunRecord | None = None
+
+
+# -- searches and jobs -----------------------------------------------------------------------------
+@dataclasses.dataclass
+class TrialRecord(Record):
+    """One evaluated fusion ratio (:class:`roska.evolution.search.Trial` as data)."""
+
+    alpha: float
+    score: float
+    epochs: int
+    frames: int
+    index: int = 0
+    kind: str = ""
+    acq_value: float | None = None
+
+
+@dataclasses.dataclass
+class SearchRecord(Record):
+    """An alpha search: every trial, the best alpha and, for SC-BO, the GP posterior."""
+
+    best_alpha: float
+    best_score: float
+    total_epochs: int
+    total_frames: int
+    trials: list[TrialRecord] = dataclasses.field(default_factory=list)
+    posterior: dict[str, Any] | None = None
+    overhead_s: list[float] = dataclasses.field(default_factory=list)
+
+    def best_trial(self) -> TrialRecord | None:
+        """The trial whose alpha is the best alpha (first on ties), or ``None``."""
+        for t in self.trials:
+            if math.isfinite(self.best_alpha) and abs(t.alpha - self.best_alpha) < 1e-12:
+                return t
+        return None
+
+
+def epoch_record(d: Mapping[str, Any]) -> dict[str, Any]:
+    """An epoch record read from JSON, with its ``null`` figures back as NaN."""
+    out = dict(d)
+    for k, v in d.items():
+        if v is None and k not in ("epoch", "frames"):
+            out[k] = math.nan
+        elif isinstance(v, Mapping):
+            out[k] = {kk: math.nan if vv is None else vv for kk, vv in v.items()}
+    return out
+
+
+@dataclasses.dataclass
+class JobResult(FileRecord):
+    """What a training job returns (``jobs/<key>/result.json``).
+
+    Attributes:
+        key: the job's key (its directory name).
+        status: ``"ok"`` or ``"failed"``.
+        reason: why it failed (empty when ok).
+        records: per-epoch records (``EpochRecord.to_dict()``) of the policy's lineage in this
+            job: the best trial's epochs (search jobs), then the training after it.
+        search: the alpha search, for jobs that evolve a policy.
+        state_path: the trained state (``state.pt``), when ok.
+        epochs, frames: every epoch and frame the job trained (all trials included).
+    """
+
+    key: str = ""
+    status: str = "ok"
+    reason: str = ""
+    records: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    search: SearchRecord | None = None
+    state_path: str | None = None
+    epochs: int = 0
+    frames: int = 0
+
+    def __post_init__(self) -> None:
+        self.records = [epoch_record(r) for r in self.records]
+
+    @property
+    def mts(self) -> float:
+        """float: the max per-epoch task score of :attr:`records` (NaN without records)."""
+        from roska.metrics import mts
+
+        return mts(self.records)
+
+
+# -- candidates, batches, the best, the summary ----------------------------------------------------
+@dataclasses.dataclass
+class CandidateRecord(Record):
+    """One reward of one batch and what became of it.
+
+    Attributes:
+        batch, index: where it was asked.
+        name: its name (file stem of its code).
+        status: ``"ok"``, ``"compile_error"`` or ``"train_failed"``.
+        error: the execution-error feedback (compile) or the training failure.
+        reward: what its job trained on.
+        code_path: its code (``None`` for built-ins, or a reply without code).
+        score: ``V``: the MTS of its evaluation phase (NaN, written ``null``, unless ok).
+        epochs, frames: its job's totals.
+        search: its alpha search (evolved candidates).
+        job: its job's key.
+    """
+
+    batch: int
+    index: int
+    name: str
+    status: str
+    error: str = ""
+    reward: RewardSpec | None = None
+    code_path: str | None = None
+    score: float = math.nan
+    epochs: int = 0
+    frames: int = 0
+    search: SearchRecord | None = None
+    job: str | None = None
+
+
+@dataclasses.dataclass
+class BatchRecord(Record):
+    """One batch of the schedule: its candidates, winner and outcome."""
+
+    batch: int
+    dp_round: int
+    candidates: list[CandidateRecord] = dataclasses.field(default_factory=list)
+    outcome: str = ""
+    winner: str | None = None
+    winner_score: float | None = None
+    best_score_before: float | None = None
+    feedback_from: str | None = None
+    extension: str | None = None
+
+
+@dataclasses.dataclass
+class RoundsFile(FileRecord):
+    """``rounds.json``: the batches so far."""
+
+    batches: list[BatchRecord] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
+class CandidatesFile(FileRecord):
+    """``candidates.json``: every candidate of the run, failed ones included."""
+
+    candidates: list[CandidateRecord] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
+class BestRecord(FileRecord):
+    """``best/best.json``: theta_best's V, the batch it came from, and its reward."""
+
+    score: float = math.nan
+    batch: int = 0
+    reward: RewardSpec | None = None
+    code_path: str | None = None
+
+
+@dataclasses.dataclass
+class BestEntry(Record):
+    """The best after one batch: its score and reward (code path, or the built-in's name)."""
+
+    batch: int
+    score: float
+    code: str | None = None
+    reward: str = ""
+
+
+@dataclasses.dataclass
+class LLMUsage(Record):
+    """What the designer was asked and what it cost."""
+
+    calls: int = 0
+    replies: int = 0
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    cost_usd: float = 0.0
+    cached_replies: int = 0
+
+
+@dataclasses.dataclass
+class EvalRecord(FileRecord):
+    """``best/eval.json``: the final policy's held-out evaluation (and optional retraining).
+
+    Attributes:
+        episodes: complete episodes scored.
+        score: their mean fitness (the task score's scale).
+        ci95: 95% bootstrap interval over episodes.
+        episode_scores: each episode's fitness.
+        seed: the evaluation seed.
+        checkpoint_sha256: SHA-256 of the evaluated ``best/policy.pt``.
+        retrain_mts: MTS of each from-scratch retraining of the final reward.
+        retrain_jobs: their job keys.
+    """
+
+    episodes: int = 0
+    score: float = math.nan
+    ci95: list[float] = dataclasses.field(default_factory=list)
+    episode_scores: list[float] = dataclasses.field(default_factory=list)
+    seed: int = 0
+    checkpoint_sha256: str = ""
+    retrain_mts: list[float] = dataclasses.field(default_factory=list)
+    retrain_jobs: list[str] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
+class Summary(FileRecord):
+    """``summary.json``: one shape for every method.
+
+    Attributes:
+        task, method, scale, seed: what ran.
+        label: the method row's report name (``roska_fixed(alpha=0.5)``).
+        mts: the final policy's V (max per-epoch mean task score of its last training phase).
+        tts_epochs, tts_frames: every epoch and frame the run trained (exact TTS).
+        planned_tts_epochs: the TTS its method's schedule plans at its scale (equal to
+            ``tts_epochs`` when nothing failed).
+        sequential_epochs: epochs the final policy trained in sequence (its own lineage:
+            from-scratch start, best alpha trials, post-training and extensions).
+        frames_per_epoch: ``num_envs x ppo.horizon``.
+        batches, candidates, failed_candidates: counts.
+        best_batch: the batch theta_best came from.
+        best_reward, best_checkpoint: files of the final policy's reward and state.
+        best_history: the best after each batch.
+        llm: designer usage.
+        eval_score: the final policy's mean fitness on held-out episodes (deterministic
+            actions, fresh seeds; NaN/``null`` without an evaluation).
+        eval_ci95: its 95% bootstrap interval over episodes.
+        eval_episodes: how many episodes.
+        retrain_mts, retrain_mts_std, retrain_seeds: the final reward retrained from scratch
+            (``eval.retrain_seeds`` seeds, T_eureka each): mean and sample std of their MTS.
+        wall_s: seconds of this process (a resumed run counts only its own).
+    """
+
+    task: str = ""
+    method: str = ""
+    scale: str = ""
+    seed: int = 0
+    label: str = ""
+    mts: float = math.nan
+    tts_epochs: int = 0
+    tts_frames: int = 0
+    planned_tts_epochs: int = 0
+    sequential_epochs: int = 0
+    frames_per_epoch: int = 0
+    batches: int = 0
+    candidates: int = 0
+    failed_candidates: int = 0
+    best_batch: int = 0
+    best_reward: str | None = None
+    best_checkpoint: str | None = None
+    best_history: list[BestEntry] = dataclasses.field(default_factory=list)
+    llm: LLMUsage = dataclasses.field(default_factory=LLMUsage)
+    eval_score: float = math.nan
+    eval_ci95: list[float] = dataclasses.field(default_factory=list)
+    eval_episodes: int = 0
+    retrain_mts: float = math.nan
+    retrain_mts_std: float = math.nan
+    retrain_seeds: int = 0
+    wall_s: float = 0.0
+
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "BatchRecord",
+    "BestEntry",
+    "BestRecord",
+    "CandidateRecord",
+    "CandidatesFile",
+    "DryRunRecord",
+    "EvalRecord",
+    "FileRecord",
+    "JobResult",
+    "LLMUsage",
+    "Record",
+    "RecordError",
+    "RewardCheck",
+    "RewardSpec",
+    "RoundsFile",
+    "SearchRecord",
+    "Summary",
+    "TermStatsRecord",
+    "TrialRecord",
+    "epoch_record",
+    "read_json",
+    "sha256_file",
+    "strict",
+    "write_json",
+]
