@@ -1,10 +1,10 @@
 # roska: python -m roska.main task=<name> method=<name> scale=<smoke|small|paper> seed=<int>
 defaults:
   - roska_schema
+  - ppo: default  # listed before task: a task's defaults select its own option (conf/ppo/)
   - task: ant
   - method: roska
   - llm: offline
-  - ppo: default
   - scale: small
   - _self_
 

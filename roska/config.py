@@ -45,11 +45,36 @@ class TaskConfig:
 
 @dataclass
 class PPOConfig:
-    """PPO hyper-parameters (rl_games-like defaults of IsaacGymEnvs' locomotion tasks)."""
+    """PPO hyper-parameters; each task's ``conf/ppo/<task>.yaml`` follows its rl_games config.
+
+    The defaults (``ppo=default``) are roska's original settings: separate actor and critic,
+    no value clipping, bounds loss or value normalisation. The rl_games options:
+
+    Attributes:
+        num_minibatches: k > 0 splits each epoch's ``num_envs x horizon`` frames into k
+            minibatches (rl_games' batch / ``minibatch_size``, kept whatever ``num_envs``);
+            0: minibatches of ``minibatch_size`` frames.
+        critic_coeff: weight of the squared value error (rl_games' ``critic_coef`` is twice
+            this: it multiplies ``0.5 * c_loss``).
+        max_grad_norm: global gradient-norm clip (``.inf``: none, rl_games'
+            ``truncate_grads: False``).
+        shared_trunk: one trunk ``actor_hidden`` feeds the mean and value heads (rl_games'
+            ``separate: False``; ``critic_hidden`` must then equal ``actor_hidden``).
+        clip_value: clip the value prediction to ``old value +- clip_epsilon`` (rl_games'
+            ``clip_value``; the loss is the larger of the clipped and unclipped errors).
+        bounds_loss_coef: weight of rl_games' soft bound on the action mean,
+            ``sum_a(relu(|mu| - 1.1)^2)`` averaged over the minibatch.
+        normalize_value: the critic predicts values normalised by running statistics of the
+            value targets (rl_games' ``normalize_value``).
+        reward_scale: rewards are multiplied by this before anything else (rl_games'
+            ``reward_shaper.scale_value``); ``normalize_reward`` then divides by the running
+            return's standard deviation.
+    """
 
     horizon: int = 32
     ppo_epochs: int = 5
     minibatch_size: int = 512
+    num_minibatches: int = 0
     lr: float = 3e-4
     lr_schedule: str = "adaptive"
     kl_threshold: float = 0.008
@@ -67,12 +92,23 @@ class PPOConfig:
     init_log_std: float = 0.0
     obs_norm: bool = True
     normalize_reward: bool = True
+    reward_scale: float = 1.0
+    shared_trunk: bool = False
+    clip_value: bool = False
+    bounds_loss_coef: float = 0.0
+    normalize_value: bool = False
     update_threads: int = 1
 
     def validate(self) -> None:
         _check(self.horizon >= 1, "ppo.horizon", f"must be >= 1, got {self.horizon}")
         _check(self.ppo_epochs >= 1, "ppo.ppo_epochs", f"must be >= 1, got {self.ppo_epochs}")
         _check(self.minibatch_size >= 1, "ppo.minibatch_size", "must be >= 1")
+        _check(self.num_minibatches >= 0, "ppo.num_minibatches", "must be >= 0")
+        _check(
+            0 < self.reward_scale < float("inf"), "ppo.reward_scale",
+            f"must be finite and > 0, got {self.reward_scale}",
+        )
+        _check(self.bounds_loss_coef >= 0, "ppo.bounds_loss_coef", "must be >= 0")
         _check(self.lr > 0, "ppo.lr", f"must be > 0, got {self.lr}")
         _check(
             self.lr_schedule in ("adaptive", "constant"),
@@ -91,6 +127,12 @@ class PPOConfig:
         )
         _check(len(self.actor_hidden) > 0, "ppo.actor_hidden", "needs at least one layer")
         _check(len(self.critic_hidden) > 0, "ppo.critic_hidden", "needs at least one layer")
+        _check(
+            not self.shared_trunk or list(self.critic_hidden) == list(self.actor_hidden),
+            "ppo.critic_hidden",
+            f"with shared_trunk the critic uses the actor's trunk: must equal actor_hidden "
+            f"{list(self.actor_hidden)}, got {list(self.critic_hidden)}",
+        )
 
 
 @dataclass

@@ -231,7 +231,20 @@ class RewardCheck(FileRecord):
 # -- searches and jobs -----------------------------------------------------------------------------
 @dataclasses.dataclass
 class TrialRecord(Record):
-    """One evaluated fusion ratio (:class:`roska.evolution.search.Trial` as data)."""
+    """One evaluated fusion ratio of an alpha search (:mod:`roska.evolution.search`).
+
+    Attributes:
+        alpha (float): the fusion ratio evaluated.
+        score (float): the score returned by the callback (as returned, possibly non-finite).
+        epochs (int): epochs spent by this evaluation.
+        frames (int): frames spent by this evaluation.
+        index (int): 0-based position in the order of evaluation.
+        kind (str): how the alpha was chosen: ``"initial"`` (SC-BO's initial design),
+            ``"acquisition"`` (maximiser of log-EI), ``"grid"`` (best log-EI on the grid, because
+            the maximiser was already evaluated), ``"gap"`` (midpoint of the widest gap, if the
+            grid is exhausted), ``"uniform"`` or ``"fixed"``.
+        acq_value (float | None): log-EI at ``alpha`` when chosen by the acquisition, else None.
+    """
 
     alpha: float
     score: float

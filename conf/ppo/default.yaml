@@ -1,3 +1,6 @@
+# roska's original PPO settings, the same for every task (python -m roska.main ppo=default):
+# separate actor and critic, none of rl_games' value clipping, bounds loss or value
+# normalisation. Each task's defaults select conf/ppo/<task>.yaml, its rl_games settings.
 horizon: 32
 ppo_epochs: 5
 minibatch_size: 512
@@ -16,6 +19,13 @@ activation: elu
 init_log_std: 0.0
 obs_norm: true
 normalize_reward: true
+# rl_games' options, off here (see the task files and roska.config.PPOConfig)
+num_minibatches: 0  # 0: minibatches of minibatch_size frames
+reward_scale: 1.0
+shared_trunk: false
+clip_value: false
+bounds_loss_coef: 0.0
+normalize_value: false
 # torch threads for the PPO update (0: torch's default, all cores). Collection always runs torch
 # on one thread while mujoco.batch steps on mujoco_threads. 2 makes the update ~1.3x faster on an
 # idle 2-core machine, but when another process holds a core, OpenMP's spinning threads can make

@@ -1,3 +1,6 @@
+defaults:
+  - override /ppo@_global_.ppo: allegro_hand  # the task's rl_games PPO settings (conf/ppo/allegro_hand.yaml)
+
 # Table 4: AllegroHand (IsaacGym obs 88, act 16) -> here obs 88, act 16 (IsaacGym's full_state
 # layout on roska's own 16-DoF Allegro-like hand, envs_assets/allegro_hand.xml)
 name: allegro_hand

@@ -1,3 +1,6 @@
+defaults:
+  - override /ppo@_global_.ppo: shadow_hand  # the task's rl_games PPO settings (conf/ppo/shadow_hand.yaml)
+
 # Table 4: ShadowHand (IsaacGym obs 211, act 20) -> here obs 211, act 20 (IsaacGym's full_state
 # layout on gymnasium-robotics' Shadow hand: 24 joints, 20 actuators, 5 fingertips)
 name: shadow_hand

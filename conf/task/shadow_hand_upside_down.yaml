@@ -1,3 +1,6 @@
+defaults:
+  - override /ppo@_global_.ppo: shadow_hand_upside_down  # the task's rl_games PPO settings (conf/ppo/shadow_hand_upside_down.yaml)
+
 # Table 4: ShadowHand-U (IsaacGym obs 211, act 20) -> here obs 211, act 20 (the shadow_hand model
 # turned palm down with MjSpec; the cube starts in a settled grasp)
 name: shadow_hand_upside_down

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import mujoco
 import mujoco.batch
@@ -60,6 +60,102 @@ class FieldSpec:
     def annotation(self) -> str:
         """The TorchScript type a reward function's parameter must carry for this field."""
         return "float" if self.kind == "float" else "torch.Tensor"
+
+
+Size = int | str
+
+
+@dataclasses.dataclass(frozen=True)
+class Field:
+    """One row of a task's reward-input field table (declared once per task, as data).
+
+    The spec (:attr:`BatchedTask.reward_state_spec`), the buffers' allocation, the reward state
+    and the attribute list of the source text are all derived from a task's table. Sizes that
+    depend on the model are named (``"D"``: the DOFs) and resolved per instance.
+
+    Attributes:
+        name: the attribute's name (``self.<name>``, IsaacGymEnvs' name).
+        shape: per-copy shape, ints or size names (``()`` means ``[N]``).
+        doc: one line for the source text; ``{name}`` fields are filled from the sizes.
+        batched: ``False`` for per-task constants without a batch dimension (joint limits).
+        dtype: the tensor's dtype.
+        kind: ``"tensor"`` or ``"float"`` (a Python float, e.g. ``dt``).
+    """
+
+    name: str
+    shape: tuple[Size, ...] = ()
+    doc: str = ""
+    batched: bool = True
+    dtype: torch.dtype = torch.float32
+    kind: str = "tensor"
+
+    def spec(self, sizes: Mapping[str, int]) -> FieldSpec:
+        """The :class:`FieldSpec` of this row with its named sizes resolved."""
+        shape = tuple(int(sizes[d]) if isinstance(d, str) else int(d) for d in self.shape)
+        return FieldSpec(
+            shape=shape,
+            kind=self.kind,
+            doc=self.doc.format(**sizes),
+            batched=self.batched,
+            dtype=self.dtype,
+        )
+
+
+def field_specs(fields: Sequence[Field], sizes: Mapping[str, int]) -> dict[str, FieldSpec]:
+    """``{name: FieldSpec}`` of a field table (names must be unique)."""
+    specs = {f.name: f.spec(sizes) for f in fields}
+    if len(specs) != len(fields):
+        raise ValueError("duplicate field names in a reward-input table")
+    return specs
+
+
+def shape_text(spec: FieldSpec) -> str:
+    """The shape as the source text writes it: ``[N, 3]``, ``[N]``, ``[8]`` or ``float``."""
+    if spec.kind == "float":
+        return "float"
+    dims = (["N"] if spec.batched else []) + [str(d) for d in spec.shape]
+    return "[" + ", ".join(dims) + "]"
+
+
+def field_lines(specs: Mapping[str, FieldSpec], indent: str = "#   ") -> str:
+    """The source text's attribute list: ``#   self.<name>  # [N, ...]  doc``, one per field.
+
+    A dtype other than float32 is named after the doc (``(float64)``, ``(int64)``).
+    """
+    width = max(len(n) for n in specs) + len("self.") + 2
+    lines = []
+    for name, spec in specs.items():
+        doc = spec.doc
+        if spec.kind == "tensor" and spec.dtype != torch.float32:
+            doc = f"{doc} ({str(spec.dtype).removeprefix('torch.')})".strip()
+        lines.append(f"{indent}{'self.' + name:<{width}}# {shape_text(spec):<9} {doc}".rstrip())
+    return "\n".join(lines)
+
+
+def allocate_fields(obj: object, specs: Mapping[str, FieldSpec], num_envs: int) -> None:
+    """Give ``obj`` a zero tensor for every tensor field it does not have yet."""
+    for name, spec in specs.items():
+        if spec.kind == "tensor" and not hasattr(obj, name):
+            setattr(obj, name, torch.zeros(spec.full_shape(num_envs), dtype=spec.dtype))
+
+
+P = TypeVar("P")
+
+
+def with_overrides(task: str, defaults: P, overrides: Mapping[str, Any]) -> P:
+    """``defaults`` (a frozen dataclass of task parameters) with ``overrides`` applied.
+
+    Raises:
+        TypeError: naming the overrides that are no parameter of the task, and the known ones.
+    """
+    known = [f.name for f in dataclasses.fields(defaults)]  # type: ignore[arg-type]
+    unknown = sorted(set(overrides) - set(known))
+    if unknown:
+        raise TypeError(
+            f"{task}: unknown task parameter(s) {', '.join(map(repr, unknown))}; "
+            f"known: {', '.join(known)} (and num_envs, seed, frame_skip, max_episode_steps, nthread)"
+        )
+    return dataclasses.replace(defaults, **overrides)  # type: ignore[type-var]
 
 
 @dataclasses.dataclass
@@ -116,6 +212,9 @@ class BatchedTask:
     #: scored per step) or its ``"last"`` step's score (tasks scored per episode: success at the
     #: end, goals reached)
     episode_fitness: ClassVar[str] = "mean"
+    #: the reward-input field table, for tasks that declare theirs as data (:class:`Field`);
+    #: :meth:`_init_fields` derives the spec and allocates the buffers from it
+    fields: ClassVar[tuple[Field, ...]] = ()
     #: attribute names of :attr:`reward_state` and their layouts (filled per instance)
     reward_state_spec: dict[str, FieldSpec]
 
@@ -208,8 +307,11 @@ class BatchedTask:
 
     @property
     def reward_state(self) -> dict[str, Any]:
-        """Current reward-input state: ``{name: tensor [N, ...] or float}`` (live, do not write)."""
-        raise NotImplementedError
+        """Current reward-input state: ``{name: tensor [N, ...] or float}`` (live, do not write).
+
+        The attributes named by :attr:`reward_state_spec`, in its order.
+        """
+        return {name: getattr(self, name) for name in self.reward_state_spec}
 
     def source_text(self) -> str:
         """The environment source text given to the LLM (like Eureka's ``*_obs.py``).
@@ -218,6 +320,15 @@ class BatchedTask:
         and shows how the observation is computed; a test keeps it true to the code.
         """
         raise NotImplementedError
+
+    def field_sizes(self) -> dict[str, int]:
+        """Values of the size names that :attr:`fields` uses (e.g. ``{"D": 8}``)."""
+        return {}
+
+    def _init_fields(self) -> None:
+        """Set :attr:`reward_state_spec` from :attr:`fields` and allocate the missing buffers."""
+        self.reward_state_spec = field_specs(self.fields, self.field_sizes())
+        allocate_fields(self, self.reward_state_spec, self.num_envs)
 
     def _bad_warning_count(self) -> np.ndarray:
         return np.asarray(self.batch.warning)[:, self._bad_warnings, 1].sum(axis=1)

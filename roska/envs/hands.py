@@ -38,17 +38,15 @@ IsaacGym's relative mode, ``target += dof_speed_scale * dt * action``.
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
-import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any, ClassVar
 
 import mujoco
 import numpy as np
 import torch
 
+from roska.envs.assets import robotics_asset, roska_asset
 from roska.envs.base import BatchedTask, FieldSpec, actuated_dof_maps
 from roska.envs.torch_utils import (
     quat_axis_angle_distance,
@@ -58,32 +56,6 @@ from roska.envs.torch_utils import (
     unscale,
     wxyz_to_xyzw,
 )
-
-#: roska's own MJCF assets (``<repo>/envs_assets``)
-ASSETS_DIR = Path(__file__).resolve().parents[2] / "envs_assets"
-
-
-def roska_asset(filename: str) -> str:
-    """Path of one of roska's own MJCF files in ``envs_assets/``."""
-    path = ASSETS_DIR / filename
-    if not path.exists():
-        raise FileNotFoundError(f"{path} not found: roska's assets live in <repo>/envs_assets")
-    return str(path)
-
-
-def robotics_asset(*parts: str) -> str:
-    """Path of an asset shipped in the installed ``gymnasium_robotics`` package.
-
-    The package is located without importing it (its import registers dozens of environments
-    and prints a notice about its Adroit tasks).
-    """
-    found = importlib.util.find_spec("gymnasium_robotics")
-    if found is None or not found.submodule_search_locations:
-        raise FileNotFoundError("gymnasium-robotics is not installed (pip install gymnasium-robotics)")
-    path = os.path.join(list(found.submodule_search_locations)[0], "envs", "assets", *parts)
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"{path} not found: install gymnasium-robotics >= 1.4")
-    return path
 
 
 def look_at_xyaxes(pos: Sequence[float], target: Sequence[float]) -> list[float]:

@@ -1,22 +1,40 @@
 """Ant and Humanoid: run forward (towards a far target) as fast as possible.
 
-Both follow IsaacGymEnvs' ``Ant``/``Humanoid`` tasks (observation layout, potentials, human reward)
-on Gymnasium's MJCF models, loaded from the installed ``gymnasium`` package. Each foot gets a
-force/torque sensor pair (added with ``mujoco.MjSpec``), IsaacGym's ``vec_sensor_tensor``.
+Both follow IsaacGymEnvs' ``Ant``/``Humanoid`` tasks (observation layout, potentials, reset,
+human reward). Each task has two robots (:attr:`LocomotionTask.models`, chosen with the
+``model`` parameter):
+
+* ``"isaac"`` (default): roska's own IsaacGym-like MJCF (``envs_assets/isaac_ant.xml``,
+  ``envs_assets/isaac_humanoid.xml``), written from the facts of IsaacGymEnvs' ``nv_ant.xml`` and
+  ``nv_humanoid.xml``; stepped at about IsaacGym's 1/60 s per env step. Table 4's sizes: ant
+  60/8, humanoid 108/21.
+* ``"gymnasium"``: Gymnasium's ``ant.xml``/``humanoid.xml`` from the installed package (ant
+  60/8, humanoid 92/17: Gymnasium's humanoid has no ankles), stepped as Gymnasium does.
+
+Each foot gets a force/torque sensor pair (added with ``mujoco.MjSpec``), IsaacGym's
+``vec_sensor_tensor``.
 """
 
 from __future__ import annotations
 
-import os
-from collections.abc import Mapping, Sequence
-from typing import Any
+import dataclasses
+import functools
+import textwrap
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, ClassVar
 
-import gymnasium
 import mujoco
 import numpy as np
 import torch
 
-from roska.envs.base import BatchedTask, FieldSpec, actuated_dof_maps
+from roska.envs.assets import gymnasium_asset, roska_asset
+from roska.envs.base import (
+    BatchedTask,
+    Field,
+    actuated_dof_maps,
+    field_lines,
+    with_overrides,
+)
 from roska.envs.torch_utils import (
     euler_xyz,
     normalize_angle,
@@ -26,45 +44,132 @@ from roska.envs.torch_utils import (
     wxyz_to_xyzw,
 )
 
+__all__ = [
+    "AntTask",
+    "HumanoidTask",
+    "LOCOMOTION_FIELDS",
+    "LocomotionModel",
+    "LocomotionParams",
+    "LocomotionTask",
+    "gymnasium_asset",
+]
 
-def gymnasium_asset(filename: str) -> str:
-    """Path of an MJCF file shipped in the installed ``gymnasium`` package."""
-    path = os.path.join(os.path.dirname(gymnasium.__file__), "envs", "mujoco", "assets", filename)
-    if not os.path.exists(path):
-        raise FileNotFoundError(f"{path} not found: install gymnasium[mujoco] >= 1.4")
-    return path
 
+# -- robots -----------------------------------------------------------------------------------
+def named_bodies(*names: str) -> Callable[[mujoco.MjSpec], list[str]]:
+    """A ``feet`` rule: these bodies, in this order."""
+
+    def feet(spec: mujoco.MjSpec) -> list[str]:
+        return list(names)
+
+    return feet
+
+
+def leaf_bodies(spec: mujoco.MjSpec) -> list[str]:
+    """A ``feet`` rule: the leaves of the kinematic tree in tree order, named ``foot_<i>`` if
+    unnamed (Gymnasium's ant leaves its foot bodies unnamed)."""
+    parents = {b.parent.name for b in spec.bodies if b.parent is not None}
+    leaves = [b for b in spec.bodies if b.name not in parents and b.name != "world"]
+    for i, b in enumerate(leaves):
+        if not b.name:
+            b.name = f"foot_{i}"
+    return [b.name for b in leaves]
+
+
+@dataclasses.dataclass(frozen=True)
+class LocomotionModel:
+    """One robot a locomotion task can run on.
+
+    Attributes:
+        asset: returns the MJCF file's path.
+        feet: picks the bodies that get a force/torque sensor, in the sensors' order.
+        frame_skip: physics steps per env step (the default of the ``frame_skip`` argument).
+        summary: the robot in a few words, for the source text.
+    """
+
+    asset: Callable[[], str]
+    feet: Callable[[mujoco.MjSpec], list[str]]
+    frame_skip: int
+    summary: str
+
+
+@dataclasses.dataclass(frozen=True)
+class LocomotionParams:
+    """A locomotion task's parameters (constructor keyword arguments; IsaacGymEnvs' names).
+
+    Attributes:
+        model: the robot, a key of the task's :attr:`LocomotionTask.models`.
+        termination_height: the episode ends when the torso is lower (m).
+        reset_noise_scale: half-width of the uniform noise on joint angles at reset (rad);
+            joint velocities are uniform in +-0.1 rad/s.
+        heading_weight, up_weight, actions_cost_scale, energy_cost_scale,
+        joints_at_limit_cost_scale, death_cost, alive_reward_scale: human-reward weights.
+        dof_vel_scale, contact_force_scale, angular_velocity_scale: observation scales.
+    """
+
+    model: str = "isaac"
+    termination_height: float = 0.31
+    reset_noise_scale: float = 0.2
+    heading_weight: float = 0.5
+    up_weight: float = 0.1
+    actions_cost_scale: float = 0.005
+    energy_cost_scale: float = 0.05
+    joints_at_limit_cost_scale: float = 0.1
+    death_cost: float = -2.0
+    alive_reward_scale: float = 0.5
+    dof_vel_scale: float = 0.2
+    contact_force_scale: float = 0.1
+    angular_velocity_scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            if f.type in ("float", float):  # YAML may give ints: store floats
+                object.__setattr__(self, f.name, float(getattr(self, f.name)))
+        if self.reset_noise_scale < 0:
+            raise ValueError(f"reset_noise_scale must be >= 0, got {self.reset_noise_scale}")
+
+
+# -- reward-input fields (sizes: D DOFs, F feet, S = 6 F sensor values, O observation) ---------
+LOCOMOTION_FIELDS: tuple[Field, ...] = (
+    Field("root_states", (13,), "torso pos (0:3), quat xyzw (3:7), lin vel (7:10), ang vel (10:13), world frame"),
+    Field("torso_position", (3,), "= root_states[:, 0:3]"),
+    Field("torso_rotation", (4,), "= root_states[:, 3:7]"),
+    Field("velocity", (3,), "= root_states[:, 7:10], m/s"),
+    Field("ang_velocity", (3,), "= root_states[:, 10:13], rad/s"),
+    Field("targets", (3,), "walk target (1000, 0, 0)"),
+    Field(
+        "potentials", (), "-||(targets - torso_position) * (1, 1, 0)|| / dt, this step", dtype=torch.float64
+    ),
+    Field("prev_potentials", (), "the same, previous step", dtype=torch.float64),
+    Field("up_vec", (3,), "torso's up axis in the world frame"),
+    Field("heading_vec", (3,), "torso's forward axis in the world frame"),
+    Field("up_proj", (), "up_vec[:, 2]"),
+    Field("heading_proj", (), "cosine between heading_vec and the direction to the target"),
+    Field("vel_loc", (3,), "torso linear velocity in the torso frame"),
+    Field("angvel_loc", (3,), "torso angular velocity in the torso frame"),
+    Field("dof_pos", ("D",), "joint angles, rad"),
+    Field("dof_vel", ("D",), "joint velocities, rad/s"),
+    Field("dof_force", ("D",), "actuator torques applied at the joints, N m"),
+    Field("dof_limits_lower", ("D",), "joint lower limits, rad", batched=False),
+    Field("dof_limits_upper", ("D",), "joint upper limits, rad", batched=False),
+    Field("motor_efforts", ("D",), "maximum torque of each joint's motor, N m", batched=False),
+    Field("sensor_force_torques", ("S",), "force (3) and torque (3) at each of the {F} feet, foot frame"),
+    Field("actions", ("D",), "this step's actions in [-1, 1] (torque = action * motor_efforts)"),
+    Field("progress_buf", (), "steps since the episode began", dtype=torch.int64),
+    Field("obs_buf", ("O",), "the observation below"),
+    Field("dt", (), "seconds per env step", kind="float"),
+)
 
 LOCOMOTION_SOURCE = '''\
-# {task}: a {nbody}-body MuJoCo model with {D} actuated hinge joints, {N} copies simulated at once.
+# {task}: {summary}.
+# A {nbody}-body MuJoCo model with {D} actuated hinge joints, {N} copies simulated at once.
 # Quaternions are (x, y, z, w) as in IsaacGym. Frames: world z is up; the robot should move
 # towards self.targets, which lies far ahead along +x. One env step lasts self.dt seconds.
+# Joint (DOF) order of dof_pos, dof_vel, dof_force, the limits, motor_efforts and actions:
+{dof_names}
+# Feet, in the order of sensor_force_torques: {feet}
 # Attributes a reward function may take as arguments (N = number of copies, D = {D} DOFs):
-#   self.root_states        # [N, 13] torso pos (0:3), quat xyzw (3:7), lin vel (7:10), ang vel (10:13), world frame
-#   self.torso_position     # [N, 3]  = root_states[:, 0:3]
-#   self.torso_rotation     # [N, 4]  = root_states[:, 3:7]
-#   self.velocity           # [N, 3]  = root_states[:, 7:10], m/s
-#   self.ang_velocity       # [N, 3]  = root_states[:, 10:13], rad/s
-#   self.targets            # [N, 3]  walk target (1000, 0, 0)
-#   self.potentials         # [N]     -||(targets - torso_position) * (1, 1, 0)|| / dt, this step (float64)
-#   self.prev_potentials    # [N]     the same, previous step (float64)
-#   self.up_vec             # [N, 3]  torso's up axis in the world frame
-#   self.heading_vec        # [N, 3]  torso's forward axis in the world frame
-#   self.up_proj            # [N]     up_vec[:, 2]
-#   self.heading_proj       # [N]     cosine between heading_vec and the direction to the target
-#   self.vel_loc            # [N, 3]  torso linear velocity in the torso frame
-#   self.angvel_loc         # [N, 3]  torso angular velocity in the torso frame
-#   self.dof_pos            # [N, {D}]  joint angles, rad
-#   self.dof_vel            # [N, {D}]  joint velocities, rad/s
-#   self.dof_force          # [N, {D}]  actuator torques applied at the joints
-#   self.dof_limits_lower   # [{D}]     joint lower limits
-#   self.dof_limits_upper   # [{D}]     joint upper limits
-#   self.motor_efforts      # [{D}]     maximum torque of each joint's motor
-#   self.sensor_force_torques  # [N, {S}]  force (3) and torque (3) at each of the {F} feet
-#   self.actions            # [N, {D}]  this step's actions in [-1, 1] (torque = action * motor_efforts)
-#   self.progress_buf       # [N]     steps since the episode began (int64)
-#   self.obs_buf            # [N, {O}]  the observation below
-#   self.dt                 # float   seconds per env step
+{fields}
 
 def compute_observations(self):
     to_target = self.targets - self.torso_position
@@ -93,52 +198,37 @@ class LocomotionTask(BatchedTask):
     """Shared machinery of Ant and Humanoid (IsaacGymEnvs' ``compute_*_observations``).
 
     Args:
-        num_envs, seed, frame_skip, max_episode_steps, nthread: see :class:`BatchedTask`.
-        termination_height: the episode ends when the torso is lower (IsaacGym's value).
-        reset_noise_scale: half-width of the uniform noise on joint angles at reset (joint
-            velocities are uniform in +-0.1), as IsaacGym's reset.
-        heading_weight, up_weight, actions_cost_scale, energy_cost_scale,
-        joints_at_limit_cost_scale, death_cost, alive_reward_scale: human-reward weights.
-        dof_vel_scale, contact_force_scale, angular_velocity_scale: observation scales.
+        num_envs, seed, max_episode_steps, nthread: see :class:`BatchedTask`.
+        frame_skip: physics steps per env step; ``None``: the robot's own (``models``).
+        **params: overrides of the task's :attr:`defaults` (:class:`LocomotionParams`), e.g.
+            ``model="gymnasium"``; an unknown name is a ``TypeError`` that names it.
     """
 
-    xml_file: str = ""
-    feet: Sequence[str] = ()
-    include_dof_force_obs: bool = False
+    #: the robots this task runs on, by ``model`` name
+    models: ClassVar[Mapping[str, LocomotionModel]] = {}
+    #: the task's parameters when not overridden (IsaacGymEnvs' ``cfg/task/*.yaml`` values)
+    defaults: ClassVar[LocomotionParams] = LocomotionParams()
+    fields: ClassVar[tuple[Field, ...]] = LOCOMOTION_FIELDS
+    #: the humanoid's observation includes the joint torques
+    include_dof_force_obs: ClassVar[bool] = False
 
     def __init__(
         self,
         num_envs: int = 64,
         seed: int | None = 0,
-        frame_skip: int = 5,
+        frame_skip: int | None = None,
         max_episode_steps: int = 1000,
         nthread: int = 2,
-        *,
-        termination_height: float = 0.31,
-        reset_noise_scale: float = 0.2,
-        heading_weight: float = 0.5,
-        up_weight: float = 0.1,
-        actions_cost_scale: float = 0.005,
-        energy_cost_scale: float = 0.05,
-        joints_at_limit_cost_scale: float = 0.1,
-        death_cost: float = -2.0,
-        alive_reward_scale: float = 0.5,
-        dof_vel_scale: float = 0.2,
-        contact_force_scale: float = 0.1,
-        angular_velocity_scale: float = 1.0,
+        **params: Any,
     ) -> None:
-        self.termination_height = float(termination_height)
-        self.reset_noise_scale = float(reset_noise_scale)
-        self.heading_weight = float(heading_weight)
-        self.up_weight = float(up_weight)
-        self.actions_cost_scale = float(actions_cost_scale)
-        self.energy_cost_scale = float(energy_cost_scale)
-        self.joints_at_limit_cost_scale = float(joints_at_limit_cost_scale)
-        self.death_cost = float(death_cost)
-        self.alive_reward_scale = float(alive_reward_scale)
-        self.dof_vel_scale = float(dof_vel_scale)
-        self.contact_force_scale = float(contact_force_scale)
-        self.angular_velocity_scale = float(angular_velocity_scale)
+        self.params = with_overrides(self.name, self.defaults, params)
+        if self.params.model not in self.models:
+            raise ValueError(
+                f"{self.name}: model must be one of {sorted(self.models)}, got {self.params.model!r}"
+            )
+        self.robot = self.models[self.params.model]
+        if frame_skip is None:
+            frame_skip = self.robot.frame_skip
         super().__init__(num_envs, seed, frame_skip, max_episode_steps, nthread)
         m = self.model
         self._qadr, self._dadr, self._act_of_dof = actuated_dof_maps(m)
@@ -146,6 +236,7 @@ class LocomotionTask(BatchedTask):
         self._qadr_t = torch.from_numpy(self._qadr)
         self._dadr_t = torch.from_numpy(self._dadr)
         joints = m.actuator_trnid[self._act_of_dof, 0]
+        self.dof_names = [m.joint(int(j)).name for j in joints]
         self.dof_limits_lower = torch.tensor(m.jnt_range[joints, 0], dtype=torch.float32)
         self.dof_limits_upper = torch.tensor(m.jnt_range[joints, 1], dtype=torch.float32)
         cr = m.actuator_ctrlrange[self._act_of_dof]
@@ -154,55 +245,37 @@ class LocomotionTask(BatchedTask):
         self.motor_efforts = torch.tensor(
             m.actuator_gear[self._act_of_dof, 0] * self._ctrl_half, dtype=torch.float32
         )
+        self._init_reset_pose()
         self._ctrl_buf = np.zeros((self.num_envs, m.nu), dtype=np.float64)
         self._qfrc = self.batch.bind("qfrc_actuator")
         self._sensordata = self.batch.bind("sensordata")
         self.num_feet = len(self.feet)
-        N = self.num_envs
-        self.targets = torch.tensor([1000.0, 0.0, 0.0]).repeat(N, 1)
-        z = torch.zeros
-        self.root_states = z(N, 13)
-        # float64: at 1000 m from the target, float32 potentials (distance / dt) would quantise
-        # the per-step progress to ~0.008 m/s on the humanoid.
-        self.potentials = z(N, dtype=torch.float64)
-        self.prev_potentials = z(N, dtype=torch.float64)
-        self.up_vec = z(N, 3)
-        self.heading_vec = z(N, 3)
-        self.up_proj = z(N)
-        self.heading_proj = z(N)
-        self.vel_loc = z(N, 3)
-        self.angvel_loc = z(N, 3)
-        self.dof_pos = z(N, self.D)
-        self.dof_vel = z(N, self.D)
-        self.dof_force = z(N, self.D)
-        self.sensor_force_torques = z(N, 6 * self.num_feet)
-        self.actions = z(N, self.D)
-        self.obs_buf = z(N, self.observation_dim)
-        self.reward_state_spec = self._make_spec()
+        self.targets = torch.tensor([1000.0, 0.0, 0.0]).repeat(self.num_envs, 1)
+        # potentials are float64: at 1000 m from the target, float32 potentials (distance / dt)
+        # would quantise the per-step progress to ~0.008 m/s on the humanoid.
+        self._init_fields()
         self.reset()
+
+    @property
+    def termination_height(self) -> float:
+        """The torso height below which an episode ends (m)."""
+        return self.params.termination_height
 
     # -- model -------------------------------------------------------------------------------
     def build_model(self) -> mujoco.MjModel:
-        spec = mujoco.MjSpec.from_file(gymnasium_asset(self.xml_file))
-        for i, body_name in enumerate(self._feet_bodies(spec)):
+        spec = mujoco.MjSpec.from_file(self.robot.asset())
+        self.feet = self.robot.feet(spec)
+        for i, body_name in enumerate(self.feet):
             site = spec.body(body_name).add_site(name=f"roska_foot_{i}", size=[0.01, 0.01, 0.01])
             site.group = 5  # invisible in renders
-            spec.add_sensor(
-                name=f"roska_foot_force_{i}",
-                type=mujoco.mjtSensor.mjSENS_FORCE,
-                objtype=mujoco.mjtObj.mjOBJ_SITE,
-                objname=site.name,
-            )
-            spec.add_sensor(
-                name=f"roska_foot_torque_{i}",
-                type=mujoco.mjtSensor.mjSENS_TORQUE,
-                objtype=mujoco.mjtObj.mjOBJ_SITE,
-                objname=site.name,
-            )
+            for kind, sensor in (("force", mujoco.mjtSensor.mjSENS_FORCE), ("torque", mujoco.mjtSensor.mjSENS_TORQUE)):
+                spec.add_sensor(
+                    name=f"roska_foot_{kind}_{i}",
+                    type=sensor,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE,
+                    objname=site.name,
+                )
         return spec.compile()
-
-    def _feet_bodies(self, spec: mujoco.MjSpec) -> list[str]:
-        return list(self.feet)
 
     @property
     def action_dim(self) -> int:
@@ -213,74 +286,54 @@ class LocomotionTask(BatchedTask):
         force = self.D if self.include_dof_force_obs else 0
         return 12 + 3 * self.D + force + 6 * len(self.feet)
 
-    def _make_spec(self) -> dict[str, FieldSpec]:
-        D, S = self.D, 6 * self.num_feet
-        f = FieldSpec
-        return {
-            "root_states": f((13,), doc="pos 3, quat xyzw 4, lin vel 3, ang vel 3"),
-            "torso_position": f((3,)),
-            "torso_rotation": f((4,)),
-            "velocity": f((3,)),
-            "ang_velocity": f((3,)),
-            "targets": f((3,)),
-            "potentials": f((), dtype=torch.float64),
-            "prev_potentials": f((), dtype=torch.float64),
-            "up_vec": f((3,)),
-            "heading_vec": f((3,)),
-            "up_proj": f(()),
-            "heading_proj": f(()),
-            "vel_loc": f((3,)),
-            "angvel_loc": f((3,)),
-            "dof_pos": f((D,)),
-            "dof_vel": f((D,)),
-            "dof_force": f((D,)),
-            "dof_limits_lower": f((D,), batched=False),
-            "dof_limits_upper": f((D,), batched=False),
-            "motor_efforts": f((D,), batched=False),
-            "sensor_force_torques": f((S,)),
-            "actions": f((D,)),
-            "progress_buf": f((), dtype=torch.int64),
-            "obs_buf": f((self.observation_dim,)),
-            "dt": f((), kind="float"),
-        }
-
-    @property
-    def reward_state(self) -> dict[str, Any]:
-        return {name: getattr(self, name) for name in self.reward_state_spec}
+    def field_sizes(self) -> dict[str, int]:
+        return {"D": self.D, "F": self.num_feet, "S": 6 * self.num_feet, "O": self.observation_dim}
 
     def source_text(self) -> str:
-        task = self
+        p = self.params
         force_obs = (
-            f"\n                              self.dof_force * {task.contact_force_scale},"
+            f"\n                              self.dof_force * {p.contact_force_scale},"
             if self.include_dof_force_obs
             else ""
         )
         return LOCOMOTION_SOURCE.format(
             task=self.name,
-            nbody=task.model.nbody - 1,
-            D=task.D,
+            summary=self.robot.summary,
+            nbody=self.model.nbody - 1,
+            D=self.D,
             N="N",
-            F=task.num_feet,
-            S=6 * task.num_feet,
-            O=task.observation_dim,
-            ang_scale=task.angular_velocity_scale,
-            dof_vel_scale=task.dof_vel_scale,
-            contact_scale=task.contact_force_scale,
+            dof_names=textwrap.fill(
+                " ".join(self.dof_names), width=96, initial_indent="#   ", subsequent_indent="#   "
+            ),
+            feet=" ".join(self.feet),
+            fields=field_lines(self.reward_state_spec),
+            ang_scale=p.angular_velocity_scale,
+            dof_vel_scale=p.dof_vel_scale,
+            contact_scale=p.contact_force_scale,
             force_obs=force_obs,
-            term_h=task.termination_height,
-            T=task.max_episode_steps,
+            term_h=p.termination_height,
+            T=self.max_episode_steps,
         )
 
     # -- dynamics ----------------------------------------------------------------------------
+    def _init_reset_pose(self) -> None:
+        # IsaacGym's reset: the default pose clamped into the joint limits, uniform noise of
+        # +-reset_noise_scale, clamped again. A default at a limit (the ant's ankles: 0 lies
+        # outside 30..100 deg) would then sit pinned at that limit in half of the copies, so the
+        # default is clamped at least the noise half-width inside; a joint whose range is under
+        # twice that width gets its midpoint and the noise narrowed to its half-range.
+        lo = self.dof_limits_lower.numpy().astype(np.float64)
+        hi = self.dof_limits_upper.numpy().astype(np.float64)
+        half = np.minimum(self.params.reset_noise_scale, (hi - lo) / 2)
+        self._reset_half = half
+        self._reset_center = np.clip(self.model.qpos0[self._qadr], lo + half, hi - half)
+        self._reset_lo, self._reset_hi = lo, hi
+
     def _reset_state(self, ids: np.ndarray, rngs: Sequence[np.random.Generator]) -> None:
-        # IsaacGym's reset: joint angles uniform within +-noise of the default pose (clipped to
-        # the limits), joint velocities uniform within +-0.1; the root starts at its default.
-        lo = self.dof_limits_lower.numpy()
-        hi = self.dof_limits_upper.numpy()
-        q0 = self.model.qpos0[self._qadr]
+        # The root starts at the model's pose; joint velocities are uniform in +-0.1 (IsaacGym).
         for i, rng in zip(ids, rngs, strict=True):
-            s = self.reset_noise_scale
-            self._qpos[i, self._qadr] = np.clip(q0 + rng.uniform(-s, s, self.D), lo, hi)
+            q = self._reset_center + rng.uniform(-self._reset_half, self._reset_half)
+            self._qpos[i, self._qadr] = np.clip(q, self._reset_lo, self._reset_hi)
             self._qvel[i, self._dadr] = rng.uniform(-0.1, 0.1, self.D)
         self._ctrl[ids] = 0.0
 
@@ -291,6 +344,7 @@ class LocomotionTask(BatchedTask):
         self._ctrl[:] = self._ctrl_buf
 
     def _compute(self, ids: torch.Tensor | None) -> None:
+        p = self.params
         qpos = torch.from_numpy(self._qpos).float()
         qvel = torch.from_numpy(self._qvel).float()
         quat = wxyz_to_xyzw(qpos[:, 3:7])
@@ -342,18 +396,18 @@ class LocomotionTask(BatchedTask):
         parts = [
             self.torso_position[:, 2:3],
             self.vel_loc,
-            self.angvel_loc * self.angular_velocity_scale,
+            self.angvel_loc * p.angular_velocity_scale,
             normalize_angle(yaw).unsqueeze(-1),
             normalize_angle(roll).unsqueeze(-1),
             normalize_angle(angle_to_target).unsqueeze(-1),
             self.up_proj.unsqueeze(-1),
             self.heading_proj.unsqueeze(-1),
             dof_pos_scaled,
-            self.dof_vel * self.dof_vel_scale,
+            self.dof_vel * p.dof_vel_scale,
         ]
         if self.include_dof_force_obs:
-            parts.append(self.dof_force * self.contact_force_scale)
-        parts += [self.sensor_force_torques * self.contact_force_scale, self.actions]
+            parts.append(self.dof_force * p.contact_force_scale)
+        parts += [self.sensor_force_torques * p.contact_force_scale, self.actions]
         self.obs_buf = torch.cat(parts, dim=-1)
 
     def _observation(self) -> torch.Tensor:
@@ -365,7 +419,7 @@ class LocomotionTask(BatchedTask):
         return (self.potentials - self.prev_potentials).float()
 
     def _terminated(self) -> torch.Tensor:
-        return self.torso_position[:, 2] < self.termination_height
+        return self.torso_position[:, 2] < self.params.termination_height
 
 
 def _basis(n: int, axis: int) -> torch.Tensor:
@@ -394,22 +448,29 @@ def _heading_up(
 
 
 class AntTask(LocomotionTask):
-    """Four-legged ant (Gymnasium's ``ant.xml``): 8 DOFs, observation 60 (Table 4: 60)."""
+    """Four-legged ant: 8 DOFs, observation 60 (Table 4: 60, 8) on either robot.
+
+    ``model="isaac"``: ``envs_assets/isaac_ant.xml`` (gear 15, 3 x 0.00555 s per env step);
+    ``model="gymnasium"``: Gymnasium's ``ant.xml`` (gear 150, 5 x 0.01 s).
+    """
 
     name = "ant"
     description = "To make the ant run forward as fast as possible"
-    xml_file = "ant.xml"
-    feet = ()
-
-    def _feet_bodies(self, spec: mujoco.MjSpec) -> list[str]:
-        # The ant's four foot bodies are unnamed in Gymnasium's XML: name them, leaves of the tree.
-        parents = {b.parent.name for b in spec.bodies if b.parent is not None}
-        leaves = [b for b in spec.bodies if b.name not in parents and b.name != "world"]
-        for i, b in enumerate(leaves):
-            if not b.name:
-                b.name = f"foot_{i}"
-        self.feet = [b.name for b in leaves]
-        return list(self.feet)
+    models = {
+        "isaac": LocomotionModel(
+            asset=functools.partial(roska_asset, "isaac_ant.xml"),
+            feet=named_bodies("foot_1", "foot_2", "foot_3", "foot_4"),
+            frame_skip=3,
+            summary="an IsaacGym-like ant (a torso sphere, four two-segment legs, motors of 15 N m)",
+        ),
+        "gymnasium": LocomotionModel(
+            asset=functools.partial(gymnasium_asset, "ant.xml"),
+            feet=leaf_bodies,
+            frame_skip=5,
+            summary="Gymnasium's ant (a torso sphere, four two-segment legs, motors of 150 N m)",
+        ),
+    }
+    defaults = LocomotionParams()
 
     def human_reward(
         self, state: Mapping[str, Any] | None = None
@@ -417,78 +478,66 @@ class AntTask(LocomotionTask):
         """IsaacGymEnvs' ``compute_ant_reward``, term by term.
 
         Terms are signed contributions: ``total = sum(terms)``, except for a fallen copy
-        (torso below ``termination_height``), whose total is ``death_cost``.
+        (torso below ``termination_height``), whose total is ``death_cost``. As there, only
+        joints near their upper limit (scaled position > 0.99) count as at a limit.
         """
+        p = self.params
         s = _state(self, state)
-        heading, up = _heading_up(s, self.heading_weight, self.up_weight)
+        heading, up = _heading_up(s, p.heading_weight, p.up_weight)
         actions = s["actions"]
         dof_pos_scaled = unscale(s["dof_pos"], s["dof_limits_lower"], s["dof_limits_upper"])
         terms = {
             "progress_reward": (s["potentials"] - s["prev_potentials"]).float(),
-            "alive_reward": torch.full_like(heading, self.alive_reward_scale),
+            "alive_reward": torch.full_like(heading, p.alive_reward_scale),
             "up_reward": up,
             "heading_reward": heading,
-            "actions_cost": -self.actions_cost_scale * (actions**2).sum(-1),
-            "electricity_cost": -self.energy_cost_scale
-            * (actions * s["dof_vel"] * self.dof_vel_scale).abs().sum(-1),
-            "dof_at_limit_cost": -self.joints_at_limit_cost_scale
+            "actions_cost": -p.actions_cost_scale * (actions**2).sum(-1),
+            "electricity_cost": -p.energy_cost_scale
+            * (actions * s["dof_vel"] * p.dof_vel_scale).abs().sum(-1),
+            "dof_at_limit_cost": -p.joints_at_limit_cost_scale
             * (dof_pos_scaled > 0.99).float().sum(-1),
         }
         total = torch.stack(list(terms.values())).sum(0)
-        fallen = s["torso_position"][:, 2] < self.termination_height
-        total = torch.where(fallen, torch.full_like(total, self.death_cost), total)
+        fallen = s["torso_position"][:, 2] < p.termination_height
+        total = torch.where(fallen, torch.full_like(total, p.death_cost), total)
         return total, terms
 
 
 class HumanoidTask(LocomotionTask):
-    """Gymnasium's ``humanoid.xml``: 17 DOFs (IsaacGym's has 21), so observation 92, not 108."""
+    """Humanoid: 21 DOFs and observation 108 (Table 4) on the IsaacGym-like robot (default),
+    17 and 92 on Gymnasium's (no ankles).
+
+    ``model="isaac"``: ``envs_assets/isaac_humanoid.xml`` (3 x 0.00555 s per env step);
+    ``model="gymnasium"``: Gymnasium's ``humanoid.xml`` (5 x 0.003 s).
+    """
 
     name = "humanoid"
     description = "To make the humanoid run as fast as possible"
-    xml_file = "humanoid.xml"
-    feet = ("right_foot", "left_foot")
+    models = {
+        "isaac": LocomotionModel(
+            asset=functools.partial(roska_asset, "isaac_humanoid.xml"),
+            feet=named_bodies("right_foot", "left_foot"),
+            frame_skip=3,
+            summary="an IsaacGym-like humanoid (capsule limbs, two-capsule feet on 2-DOF ankles)",
+        ),
+        "gymnasium": LocomotionModel(
+            asset=functools.partial(gymnasium_asset, "humanoid.xml"),
+            feet=named_bodies("right_foot", "left_foot"),
+            frame_skip=5,
+            summary="Gymnasium's humanoid (capsule limbs, sphere feet without ankle joints)",
+        ),
+    }
+    defaults = LocomotionParams(
+        termination_height=0.8,
+        actions_cost_scale=0.01,
+        joints_at_limit_cost_scale=0.25,
+        death_cost=-1.0,
+        alive_reward_scale=2.0,
+        dof_vel_scale=0.1,
+        contact_force_scale=0.01,
+        angular_velocity_scale=0.25,
+    )
     include_dof_force_obs = True
-
-    def __init__(
-        self,
-        num_envs: int = 64,
-        seed: int | None = 0,
-        frame_skip: int = 5,
-        max_episode_steps: int = 1000,
-        nthread: int = 2,
-        *,
-        termination_height: float = 0.8,
-        reset_noise_scale: float = 0.2,
-        heading_weight: float = 0.5,
-        up_weight: float = 0.1,
-        actions_cost_scale: float = 0.01,
-        energy_cost_scale: float = 0.05,
-        joints_at_limit_cost_scale: float = 0.25,
-        death_cost: float = -1.0,
-        alive_reward_scale: float = 2.0,
-        dof_vel_scale: float = 0.1,
-        contact_force_scale: float = 0.01,
-        angular_velocity_scale: float = 0.25,
-    ) -> None:
-        super().__init__(
-            num_envs,
-            seed,
-            frame_skip,
-            max_episode_steps,
-            nthread,
-            termination_height=termination_height,
-            reset_noise_scale=reset_noise_scale,
-            heading_weight=heading_weight,
-            up_weight=up_weight,
-            actions_cost_scale=actions_cost_scale,
-            energy_cost_scale=energy_cost_scale,
-            joints_at_limit_cost_scale=joints_at_limit_cost_scale,
-            death_cost=death_cost,
-            alive_reward_scale=alive_reward_scale,
-            dof_vel_scale=dof_vel_scale,
-            contact_force_scale=contact_force_scale,
-            angular_velocity_scale=angular_velocity_scale,
-        )
 
     def human_reward(
         self, state: Mapping[str, Any] | None = None
@@ -498,25 +547,26 @@ class HumanoidTask(LocomotionTask):
         Joint-limit and electricity costs are weighted by each motor's share of the largest
         motor effort, as there. ``total = sum(terms)``, or ``death_cost`` for a fallen copy.
         """
+        p = self.params
         s = _state(self, state)
-        heading, up = _heading_up(s, self.heading_weight, self.up_weight)
+        heading, up = _heading_up(s, p.heading_weight, p.up_weight)
         actions = s["actions"]
         efforts = s["motor_efforts"]
         ratio = efforts / efforts.max()
         dof_pos_scaled = unscale(s["dof_pos"], s["dof_limits_lower"], s["dof_limits_upper"])
-        scaled_cost = self.joints_at_limit_cost_scale * (dof_pos_scaled.abs() - 0.98) / 0.02
+        scaled_cost = p.joints_at_limit_cost_scale * (dof_pos_scaled.abs() - 0.98) / 0.02
         at_limit = (dof_pos_scaled.abs() > 0.98).float()
         terms = {
             "progress_reward": (s["potentials"] - s["prev_potentials"]).float(),
-            "alive_reward": torch.full_like(heading, self.alive_reward_scale),
+            "alive_reward": torch.full_like(heading, p.alive_reward_scale),
             "up_reward": up,
             "heading_reward": heading,
-            "actions_cost": -self.actions_cost_scale * (actions**2).sum(-1),
-            "electricity_cost": -self.energy_cost_scale
-            * ((actions * s["dof_vel"] * self.dof_vel_scale).abs() * ratio).sum(-1),
+            "actions_cost": -p.actions_cost_scale * (actions**2).sum(-1),
+            "electricity_cost": -p.energy_cost_scale
+            * ((actions * s["dof_vel"] * p.dof_vel_scale).abs() * ratio).sum(-1),
             "dof_at_limit_cost": -(at_limit * scaled_cost * ratio).sum(-1),
         }
         total = torch.stack(list(terms.values())).sum(0)
-        fallen = s["torso_position"][:, 2] < self.termination_height
-        total = torch.where(fallen, torch.full_like(total, self.death_cost), total)
+        fallen = s["torso_position"][:, 2] < p.termination_height
+        total = torch.where(fallen, torch.full_like(total, p.death_cost), total)
         return total, terms

@@ -31,6 +31,8 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 import torch
 
+from roska.records import TrialRecord
+
 __all__ = [
     "SCBO",
     "AlphaSearch",
@@ -84,30 +86,9 @@ class EvalResult:
 Evaluate = Callable[[float], EvalResult]
 
 
-@dataclass
-class Trial:
-    """One evaluated alpha.
-
-    Attributes:
-        alpha (float): the fusion ratio evaluated.
-        score (float): the score returned by the callback (as returned, possibly non-finite).
-        epochs (int): epochs spent by this evaluation.
-        frames (int): frames spent by this evaluation.
-        index (int): 0-based position in the order of evaluation.
-        kind (str): how the alpha was chosen: ``"initial"`` (SC-BO's initial design),
-            ``"acquisition"`` (maximiser of log-EI), ``"grid"`` (best log-EI on the grid, because
-            the maximiser was already evaluated), ``"gap"`` (midpoint of the widest gap, if the
-            grid is exhausted), ``"uniform"`` or ``"fixed"``.
-        acq_value (float | None): log-EI at ``alpha`` when chosen by the acquisition, else None.
-    """
-
-    alpha: float
-    score: float
-    epochs: int
-    frames: int
-    index: int = 0
-    kind: str = ""
-    acq_value: float | None = None
+#: One evaluated alpha: the run-record type itself (:class:`roska.records.TrialRecord`), so a
+#: search's trials are written and read back without a translation.
+Trial = TrialRecord
 
 
 def _json_float(x: float | None) -> float | None:

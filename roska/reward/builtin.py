@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import torch
@@ -37,10 +37,17 @@ class SparseReward:
         return score, {"task_score": score}
 
 
+#: The built-in rewards by name, each built from the task it rewards.
+BUILTIN_REWARDS: dict[str, Callable[[BatchedTask], HumanReward | SparseReward]] = {
+    "human": HumanReward,
+    "sparse": lambda task: SparseReward(),
+}
+
+
 def builtin_reward(name: str, task: BatchedTask) -> HumanReward | SparseReward:
-    """``"human"`` or ``"sparse"``; anything else is a clear error."""
-    if name == "human":
-        return HumanReward(task)
-    if name == "sparse":
-        return SparseReward()
-    raise ValueError(f"unknown built-in reward {name!r}; expected 'human' or 'sparse'")
+    """The built-in reward ``name`` (:data:`BUILTIN_REWARDS`); anything else is a clear error."""
+    if name not in BUILTIN_REWARDS:
+        raise ValueError(
+            f"unknown built-in reward {name!r}; expected one of {sorted(BUILTIN_REWARDS)}"
+        )
+    return BUILTIN_REWARDS[name](task)

@@ -1,7 +1,8 @@
 """PPO on a batched task with torchrl: Collector -> GAE -> ClipPPOLoss -> Adam.
 
 An **epoch** is one collection of ``num_envs x horizon`` frames plus its PPO update (the rl_games
-convention the paper counts its budgets in).
+convention the paper counts its budgets in). The rl_games options of :class:`PPOConfig` (shared
+trunk, value clipping, bounds loss, value normalisation, reward scale) are off by default.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from typing import Any
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule
-from torch import nn
+from torch import Tensor, nn
 from torchrl.collectors import Collector
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import IndependentNormal, ProbabilisticActor, ValueOperator
@@ -27,9 +28,15 @@ from torchrl.objectives.value import GAE
 from roska.config import PPOConfig
 from roska.envs.base import BatchedTask
 from roska.rl.env import make_env, obs_norm_transform, reward_transform
-from roska.rl.transforms import ReturnNormalizer, RewardFailure, RewardFunction
+from roska.rl.transforms import ReturnNormalizer, RewardFailure, RewardFunction, ValueNormalizer
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
+#: The loss terms summed into the update's loss, in this order, when the loss module has them.
+LOSS_TERMS = ("loss_objective", "loss_critic", "loss_entropy", "loss_bounds")
+#: The loss module's outputs averaged into :attr:`EpochRecord.losses`.
+LOGGED = (*LOSS_TERMS, "kl_approx", "value_clip_fraction")
+#: rl_games' soft bound on the action mean (actions are clipped to [-1, 1]).
+SOFT_BOUND = 1.1
 
 
 @dataclasses.dataclass
@@ -43,8 +50,9 @@ class EpochRecord:
         episode_length: mean length of the episodes that ended in the epoch (nan if none did).
         reward: mean training reward per step.
         terms: mean of each reward term per step.
-        losses: mean PPO losses (``loss_objective``, ``loss_critic``, ``loss_entropy``) and
-            ``kl_approx``.
+        losses: mean PPO losses (``loss_objective``, ``loss_critic``, and ``loss_entropy``,
+            ``loss_bounds`` where enabled), ``kl_approx`` and, with value clipping,
+            ``value_clip_fraction``.
         lr: learning rate used in the update.
         collect_s, update_s, wall_s: seconds spent collecting, updating, in all.
     """
@@ -113,34 +121,57 @@ class _GaussianPolicyNet(nn.Module):
         return loc, self.log_std.clamp(-5.0, 2.0).exp().expand_as(loc)
 
 
-def mlp(in_dim: int, hidden: list[int], out_dim: int, activation: str, out_gain: float) -> nn.Sequential:
-    """Orthogonally initialised MLP ``in_dim -> hidden... -> out_dim``."""
+def _linear(in_dim: int, out_dim: int, gain: float) -> nn.Linear:
+    lin = nn.Linear(in_dim, out_dim)
+    nn.init.orthogonal_(lin.weight, gain)
+    nn.init.zeros_(lin.bias)
+    return lin
+
+
+def _hidden_layers(in_dim: int, hidden: list[int], activation: str) -> list[nn.Module]:
     if activation not in ACTIVATIONS:
         raise ValueError(f"activation must be one of {sorted(ACTIVATIONS)}, got {activation!r}")
+    dims = [in_dim, *hidden]
     layers: list[nn.Module] = []
-    d = in_dim
-    for h in hidden:
-        lin = nn.Linear(d, h)
-        nn.init.orthogonal_(lin.weight, math.sqrt(2))
-        nn.init.zeros_(lin.bias)
-        layers += [lin, ACTIVATIONS[activation]()]
-        d = h
-    out = nn.Linear(d, out_dim)
-    nn.init.orthogonal_(out.weight, out_gain)
-    nn.init.zeros_(out.bias)
-    layers.append(out)
-    return nn.Sequential(*layers)
+    for d, h in zip(dims[:-1], dims[1:], strict=True):
+        layers += [_linear(d, h, math.sqrt(2)), ACTIVATIONS[activation]()]
+    return layers
+
+
+def mlp(in_dim: int, hidden: list[int], out_dim: int, activation: str, out_gain: float) -> nn.Sequential:
+    """Orthogonally initialised MLP ``in_dim -> hidden... -> out_dim``."""
+    layers = _hidden_layers(in_dim, hidden, activation)
+    return nn.Sequential(*layers, _linear(hidden[-1] if hidden else in_dim, out_dim, out_gain))
+
+
+def _bodies(obs_dim: int, action_dim: int, cfg: PPOConfig) -> tuple[nn.Module, nn.Module]:
+    """Networks ``obs [B, obs_dim] -> mean [B, action_dim]`` and ``obs -> value [B, 1]``.
+
+    With ``cfg.shared_trunk`` both are ``Sequential(trunk, head)`` over the same trunk module
+    (rl_games' ``separate: False``); otherwise two MLPs (``actor_hidden``, ``critic_hidden``).
+    """
+    if not cfg.shared_trunk:
+        policy = mlp(obs_dim, list(cfg.actor_hidden), action_dim, cfg.activation, 0.01)
+        value = mlp(obs_dim, list(cfg.critic_hidden), 1, cfg.activation, 1.0)
+        return policy, value
+    trunk = nn.Sequential(*_hidden_layers(obs_dim, list(cfg.actor_hidden), cfg.activation))
+    width = cfg.actor_hidden[-1]
+    return (
+        nn.Sequential(trunk, _linear(width, action_dim, 0.01)),
+        nn.Sequential(trunk, _linear(width, 1, 1.0)),
+    )
 
 
 def build_actor_critic(
     obs_dim: int, action_dim: int, cfg: PPOConfig
 ) -> tuple[ProbabilisticActor, ValueOperator]:
-    """Gaussian actor (``observation -> loc, scale -> action``) and critic (``-> state_value``)."""
-    net = _GaussianPolicyNet(
-        mlp(obs_dim, list(cfg.actor_hidden), action_dim, cfg.activation, 0.01),
-        action_dim,
-        cfg.init_log_std,
-    )
+    """Gaussian actor (``observation -> loc, scale -> action``) and critic (``-> state_value``).
+
+    With ``cfg.shared_trunk`` the two share their trunk's parameters: each one's
+    ``state_dict`` holds the trunk (fusing both alike keeps them equal).
+    """
+    policy, value = _bodies(obs_dim, action_dim, cfg)
+    net = _GaussianPolicyNet(policy, action_dim, cfg.init_log_std)
     actor = ProbabilisticActor(
         TensorDictModule(net, in_keys=["observation"], out_keys=["loc", "scale"]),
         in_keys=["loc", "scale"],
@@ -148,17 +179,112 @@ def build_actor_critic(
         return_log_prob=True,
         default_interaction_type=ExplorationType.RANDOM,
     )
-    critic = ValueOperator(
-        mlp(obs_dim, list(cfg.critic_hidden), 1, cfg.activation, 1.0), in_keys=["observation"]
-    )
+    critic = ValueOperator(value, in_keys=["observation"])
     return actor, critic
+
+
+def bounds_loss(loc: Tensor, bound: float = SOFT_BOUND) -> Tensor:
+    """rl_games' bounds loss: ``mean_B sum_A (relu(loc - b)^2 + relu(-b - loc)^2)``.
+
+    Args:
+        loc: action means ``[..., A]``.
+        bound: the soft bound ``b``.
+
+    Returns:
+        A scalar.
+    """
+    return (loc.abs() - bound).clamp(min=0.0).pow(2).sum(-1).mean()
+
+
+class BoundedClipPPOLoss(ClipPPOLoss):
+    """torchrl's ``ClipPPOLoss``, plus rl_games' bounds loss on the action mean.
+
+    The output gains ``loss_bounds`` (``bounds_coef *`` :func:`bounds_loss`) when
+    ``bounds_coef > 0``. The mean is the one the PPO objective's distribution was built from
+    (no second actor pass).
+
+    Args:
+        actor, critic: as for ``ClipPPOLoss``.
+        bounds_coef: weight of the bounds loss (0: none).
+        **kwargs: ``ClipPPOLoss``'s keyword arguments.
+    """
+
+    def __init__(
+        self, actor: ProbabilisticActor, critic: ValueOperator, bounds_coef: float = 0.0,
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(actor, critic, **kwargs)
+        self.bounds_coef = float(bounds_coef)
+        self._loc: Tensor | None = None
+
+    def _get_cur_log_prob(
+        self, tensordict: TensorDictBase, params: Any = None
+    ) -> tuple[Tensor, torch.distributions.Distribution, bool]:
+        # torchrl's hook for the current policy's distribution: keep its mean for the bounds loss
+        log_prob, dist, is_composite = super()._get_cur_log_prob(tensordict, params)
+        if params is None:  # the current policy, not a proximal copy
+            self._loc = dist.mean
+        return log_prob, dist, is_composite
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        out = super().forward(tensordict)
+        loc, self._loc = self._loc, None
+        if self.bounds_coef > 0:
+            out.set("loss_bounds", self.bounds_coef * bounds_loss(loc))
+        return out
+
+
+def make_loss(actor: ProbabilisticActor, critic: ValueOperator, cfg: PPOConfig) -> BoundedClipPPOLoss:
+    """The PPO loss as the trainer configures it from ``cfg`` (l2 critic loss, advantages
+    normalised per minibatch; value clipping at ``clip_epsilon`` with ``cfg.clip_value``)."""
+    return BoundedClipPPOLoss(
+        actor,
+        critic,
+        bounds_coef=cfg.bounds_loss_coef,
+        clip_epsilon=cfg.clip_epsilon,
+        clip_value=cfg.clip_value,
+        entropy_bonus=cfg.entropy_coeff > 0,
+        entropy_coeff=cfg.entropy_coeff if cfg.entropy_coeff > 0 else None,
+        critic_coeff=cfg.critic_coeff,
+        loss_critic_type="l2",
+        normalize_advantage=True,
+    )
+
+
+@torch.no_grad()
+def normalize_values(data: TensorDictBase, norm: ValueNormalizer) -> None:
+    """rl_games' ``prepare_dataset`` for ``normalize_value``, in place on ``data``.
+
+    The statistics first take in the old values ``state_value`` and the targets
+    ``value_target`` (both ``[..., 1]``, in return units, from GAE), then both are normalised
+    with the updated statistics: the critic loss and its clipping work on that scale.
+    """
+    keys = ("state_value", "value_target")
+    for k in keys:
+        norm.update(data.get(k))
+    for k in keys:
+        data.set(k, norm.normalize(data.get(k)))
+
+
+class _Denormalized(nn.Module):
+    """``obs -> value`` in return units from a critic that predicts normalised values."""
+
+    def __init__(self, value: nn.Module, norm: ValueNormalizer) -> None:
+        super().__init__()
+        self.value = value
+        self.norm = norm
+
+    def forward(self, obs: Tensor) -> Tensor:
+        return self.norm.denormalize(self.value(obs))
 
 
 class PPOTrainer:
     """PPO on one batched task under a swappable reward.
 
     The trainer owns the torchrl env stack (:func:`roska.rl.env.make_env`), a ``Collector`` that
-    keeps episodes running across epochs, ``GAE``, ``ClipPPOLoss`` and Adam.
+    keeps episodes running across epochs, ``GAE``, ``ClipPPOLoss`` (with rl_games' bounds loss)
+    and Adam. With ``cfg.normalize_value`` the critic predicts normalised values: GAE sees them
+    denormalised, the critic loss compares normalised predictions, old values and targets.
 
     Args:
         task: the batched task (its ``num_envs`` copies are the PPO batch's width).
@@ -188,19 +314,16 @@ class PPOTrainer:
         task.seed(self.seed)
         self.env = make_env(task, reward, obs_norm=cfg.obs_norm)
         self.actor, self.critic = build_actor_critic(task.observation_dim, task.action_dim, cfg)
+        self.value_norm = ValueNormalizer() if cfg.normalize_value else None
+        value_net = (
+            self.critic
+            if self.value_norm is None
+            else ValueOperator(_Denormalized(self.critic.module, self.value_norm), ["observation"])
+        )
         self.advantage = GAE(
-            gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=self.critic, average_gae=False
+            gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=value_net, average_gae=False
         )
-        self.loss = ClipPPOLoss(
-            self.actor,
-            self.critic,
-            clip_epsilon=cfg.clip_epsilon,
-            entropy_bonus=cfg.entropy_coeff > 0,
-            entropy_coeff=cfg.entropy_coeff if cfg.entropy_coeff > 0 else None,
-            critic_coeff=cfg.critic_coeff,
-            loss_critic_type="l2",
-            normalize_advantage=True,
-        )
+        self.loss = make_loss(self.actor, self.critic, cfg)
         self.lr = float(cfg.lr)
         self.optim = torch.optim.Adam(self.loss.parameters(), lr=self.lr)
         self.frames_per_epoch = task.num_envs * cfg.horizon
@@ -235,20 +358,36 @@ class PPOTrainer:
         with torch_threads(1), set_exploration_type(ExplorationType.RANDOM), torch.no_grad():
             return self.collector.rollout()
 
+    def minibatch_size(self, frames: int) -> int:
+        """Minibatch size for an epoch of ``frames`` frames (``num_minibatches`` or fixed)."""
+        k = self.cfg.num_minibatches
+        return max(1, frames // k) if k else min(self.cfg.minibatch_size, frames)
+
+    @torch.no_grad()
+    def prepare(self, data: TensorDictBase) -> None:
+        """Rewards scaled and normalised, GAE, then (``normalize_value``) values normalised.
+
+        Adds ``advantage``, ``value_target`` and ``state_value`` (the old values) to ``data
+        [N, T]`` (see :func:`normalize_values`).
+        """
+        key = ("next", "reward")
+        data.set(key, data.get(key) * self.cfg.reward_scale)
+        if self.reward_norm is not None:
+            r = data.get(key).squeeze(-1)
+            done = data.get(("next", "done")).squeeze(-1)
+            data.set(key, self.reward_norm(r, done).unsqueeze(-1))
+        self.advantage(data)
+        if self.value_norm is not None:
+            normalize_values(data, self.value_norm)
+
     def update(self, data: TensorDictBase) -> dict[str, float]:
         """GAE and ``ppo_epochs`` passes of minibatch PPO over ``data``; mean losses."""
         cfg = self.cfg
         with torch_threads(cfg.update_threads):
-            with torch.no_grad():
-                if self.reward_norm is not None:
-                    key = ("next", "reward")
-                    r = data.get(key).squeeze(-1)
-                    done = data.get(("next", "done")).squeeze(-1)
-                    data.set(key, self.reward_norm(r, done).unsqueeze(-1))
-                self.advantage(data)
+            self.prepare(data)
             flat = data.reshape(-1)
             n = flat.shape[0]
-            mb = min(cfg.minibatch_size, n)
+            mb = self.minibatch_size(n)
             sums: dict[str, float] = {}
             count = 0
             for _ in range(cfg.ppo_epochs):
@@ -256,14 +395,13 @@ class PPOTrainer:
                 for start in range(0, n - mb + 1, mb):
                     batch = flat[perm[start : start + mb]]
                     out = self.loss(batch)
-                    loss = out["loss_objective"] + out["loss_critic"]
-                    if "loss_entropy" in out.keys():
-                        loss = loss + out["loss_entropy"]
+                    terms = [out[k] for k in LOSS_TERMS if k in out.keys()]
+                    loss = sum(terms[1:], terms[0])
                     self.optim.zero_grad(set_to_none=True)
                     loss.backward()
                     nn.utils.clip_grad_norm_(self.loss.parameters(), cfg.max_grad_norm)
                     self.optim.step()
-                    for k in ("loss_objective", "loss_critic", "loss_entropy", "kl_approx"):
+                    for k in LOGGED:
                         if k in out.keys():
                             sums[k] = sums.get(k, 0.0) + float(out[k].detach())
                     count += 1
@@ -368,17 +506,23 @@ class PPOTrainer:
 
     # -- state -------------------------------------------------------------------------------
     def state_dict(self) -> dict[str, Any]:
-        """Actor, critic, observation statistics, optimiser and counters."""
-        norm = obs_norm_transform(self.env)
+        """Actor, critic, observation/return/value statistics, optimiser and counters.
+
+        ``actor`` and ``critic`` are the networks' state dicts (with a shared trunk, both hold
+        it); ``obs_norm``, ``reward_norm`` and ``value_norm`` are ``{}`` where disabled.
+        """
+
+        def copy(module: nn.Module | None) -> dict[str, Tensor]:
+            if module is None:
+                return {}
+            return {k: v.clone() for k, v in module.state_dict().items()}
+
         return {
-            "actor": {k: v.clone() for k, v in self.actor.state_dict().items()},
-            "critic": {k: v.clone() for k, v in self.critic.state_dict().items()},
-            "obs_norm": {k: v.clone() for k, v in norm.state_dict().items()} if norm else {},
-            "reward_norm": (
-                {k: v.clone() for k, v in self.reward_norm.state_dict().items()}
-                if self.reward_norm is not None
-                else {}
-            ),
+            "actor": copy(self.actor),
+            "critic": copy(self.critic),
+            "obs_norm": copy(obs_norm_transform(self.env)),
+            "reward_norm": copy(self.reward_norm),
+            "value_norm": copy(self.value_norm),
             "optim": self.optim.state_dict(),
             "epoch": self.epoch,
             "frames": self.frames,
@@ -386,14 +530,30 @@ class PPOTrainer:
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Load a :meth:`state_dict`; without ``"optim"`` the optimiser starts afresh."""
+        """Load a :meth:`state_dict`; without ``"optim"`` the optimiser starts afresh.
+
+        Statistics missing from ``state`` (e.g. ``value_norm`` of a state without it) keep
+        this trainer's.
+
+        Raises:
+            ValueError: ``state`` has value statistics but this trainer does not normalise
+                values (its critic's outputs would be misread), or, with a shared trunk,
+                ``actor`` and ``critic`` hold different trunks.
+        """
+        if state.get("value_norm") and self.value_norm is None:
+            raise ValueError("state has value statistics but ppo.normalize_value is off")
         self.actor.load_state_dict(state["actor"])
         self.critic.load_state_dict(state["critic"])
-        norm = obs_norm_transform(self.env)
-        if norm is not None and state.get("obs_norm"):
-            norm.load_state_dict(state["obs_norm"])
-        if self.reward_norm is not None and state.get("reward_norm"):
-            self.reward_norm.load_state_dict(state["reward_norm"])
+        actor = self.actor.state_dict()
+        if any(not torch.equal(actor[k], v) for k, v in state["actor"].items()):
+            raise ValueError("the shared trunk differs between the state's actor and critic")
+        for module, key in (
+            (obs_norm_transform(self.env), "obs_norm"),
+            (self.reward_norm, "reward_norm"),
+            (self.value_norm, "value_norm"),
+        ):
+            if module is not None and state.get(key):
+                module.load_state_dict(state[key])
         self.lr = float(state.get("lr", self.cfg.lr)) if "optim" in state else float(self.cfg.lr)
         self.optim = torch.optim.Adam(self.loss.parameters(), lr=self.lr)
         if "optim" in state:

@@ -1,4 +1,5 @@
-"""torchrl transforms of roska's env stack: the hot-swappable reward slot and observation norm."""
+"""torchrl transforms of roska's env stack (the hot-swappable reward slot, observation norm) and
+the running normalisers of rewards and values."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Composite, Unbounded
 from torchrl.envs import Transform
+from torchrl.modules import ValueNorm
 
 from roska.envs.base import BatchedTask
 
@@ -228,3 +230,55 @@ class ReturnNormalizer(torch.nn.Module):
         self.var.copy_(m2 / total)
         self.count.fill_(total)
         return (reward / torch.sqrt(self.var + self.eps)).to(reward.dtype)
+
+
+class ValueNormalizer(ValueNorm):
+    """rl_games' ``normalize_value``: running mean and variance of the critic's targets.
+
+    The critic predicts normalised values; :meth:`denormalize` turns its outputs back into
+    returns for GAE, and the trainer normalises the old values and the value targets before
+    the critic loss, so value clipping acts on the normalised scale, as in rl_games. Like
+    rl_games' ``RunningMeanStd``: no decay (Chan et al.'s parallel merge of every batch), and
+    normalised values are clipped to ``+-clip`` both ways. A torchrl
+    :class:`~torchrl.modules.ValueNorm`; the statistics are float64 buffers (``mean [1]``,
+    ``var [1]``, ``count []``), part of the policy's state.
+
+    Args:
+        clip: bound on normalised values (rl_games: 5).
+        eps: added to the variance (rl_games: 1e-5).
+    """
+
+    def __init__(self, clip: float = 5.0, eps: float = 1e-5) -> None:
+        super().__init__(shape=1, epsilon=eps)
+        self.clip = float(clip)
+        self.register_buffer("mean", torch.zeros(1, dtype=torch.float64))
+        self.register_buffer("var", torch.ones(1, dtype=torch.float64))
+        self.register_buffer("count", torch.tensor(0.0, dtype=torch.float64))
+
+    @torch.no_grad()
+    def update(self, value_target: torch.Tensor) -> None:
+        """Merge a batch of values ``[..., 1]`` into the statistics."""
+        x = value_target.detach().reshape(-1).double()
+        b = x.numel()
+        if b == 0:
+            return
+        total = self.count + b
+        delta = x.mean() - self.mean
+        m2 = self.var * self.count + x.var(unbiased=False) * b + delta**2 * (self.count * b / total)
+        self.mean += delta * (b / total)
+        self.var.copy_(m2 / total)
+        self.count.fill_(total)
+
+    def scale(self) -> torch.Tensor:
+        """``sqrt(var + eps)`` ``[1]`` (float64)."""
+        return torch.sqrt(self.var + self.epsilon)
+
+    def normalize(self, value_target: torch.Tensor) -> torch.Tensor:
+        """``(x - mean) / scale``, clipped; same shape and dtype as ``x``."""
+        y = (value_target.double() - self.mean) / self.scale()
+        return y.clamp(-self.clip, self.clip).to(value_target.dtype)
+
+    def denormalize(self, normalised_value: torch.Tensor) -> torch.Tensor:
+        """``clip(y) * scale + mean``; same shape and dtype as ``y``."""
+        y = normalised_value.double().clamp(-self.clip, self.clip)
+        return (y * self.scale() + self.mean).to(normalised_value.dtype)

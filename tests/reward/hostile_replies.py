@@ -442,7 +442,7 @@ HOSTILE: list[Hostile] = [
         "per_dof_total",
         simple("return dof_vel.abs(), {}", "dof_vel: torch.Tensor"),
         DryRunError,
-        "has shape [16, 17], expected [16]",
+        "has shape [16, 21], expected [16]",
     ),
     Hostile(
         "not_a_tuple", simple("return up_proj"), DryRunError, "must return a tuple of two values"

@@ -147,7 +147,7 @@ def test_signature_lists_every_problem(humanoid_spec):
 
 
 def test_unbatched_field_described(humanoid_spec):
-    with pytest.raises(SignatureError, match=r"is a tensor \[17\] in the environment"):
+    with pytest.raises(SignatureError, match=r"is a tensor \[21\] in the environment"):
         check_source(reward(params="dof_limits_lower: float"), humanoid_spec)
 
 

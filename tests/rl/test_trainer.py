@@ -94,13 +94,17 @@ def test_sparse_reward_trains_on_task_score():
 
 
 def test_ppo_beats_random_policy_on_ant():
-    """~40 epochs of 1024 frames on ant under the human reward (about 30-60 s here).
+    """40 epochs of 1024 frames on Gymnasium's ant under the sparse reward (30-60 s here).
 
-    Measured when written: deterministic evaluation over 200 steps x 32 copies gives about
-    -0.01 m/s before training and about 0.2 m/s after (seed 0).
+    Measured when written (deterministic evaluation, 200 steps x 32 copies): about 0.0 m/s
+    before training and 0.25, 0.31, 0.49 m/s after for seeds 0, 1, 2. Not the human reward or
+    the IsaacGym-like ant: after 40 epochs their progress depends on the seed and the thread
+    count (human reward, IsaacGym-like ant: 0.04-0.31 m/s over seeds 0-2), which makes a poor
+    test of whether PPO learns.
     """
     cfg = PPOConfig(horizon=32, minibatch_size=256)
-    tr = _trainer(seed=0, cfg=cfg, n=32)
+    task = make_task("ant", num_envs=32, seed=0, model="gymnasium")
+    tr = PPOTrainer(task, builtin_reward("sparse", task), cfg, seed=0)
     before = tr.evaluate(200)
     tr.learn(40)
     after = tr.evaluate(200)

@@ -1,0 +1,21 @@
+# rl_games' FrankaCabinetPPO.yaml (IsaacGymEnvs), scaled to roska's CPU epoch; see ant.yaml for
+# the keys that are the same for every task and for why horizon and the reward path differ.
+defaults:
+  - default
+  - _self_
+
+shared_trunk: true
+actor_hidden: [256, 128, 64]
+critic_hidden: [256, 128, 64]
+horizon: 32                      # horizon_length 16
+num_minibatches: 8               # minibatch_size 8192 of 16 x 4096 = 65536 frames
+ppo_epochs: 8
+lr: 5.0e-4
+kl_threshold: 0.008
+critic_coeff: 2.0                # critic_coef 4 (x 0.5)
+clip_value: true
+bounds_loss_coef: 1.0e-4
+normalize_value: true
+max_grad_norm: 1.0
+reward_scale: 0.01
+normalize_reward: true
