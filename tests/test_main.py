@@ -38,6 +38,7 @@ def test_default_main_job_is_roska_and_runs_at_smoke_scale(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["method"] == "roska" and summary["batches"] == 2
     assert set(summary) == SUMMARY_KEYS
+    assert summary["eval_episodes"] == 8 and summary["eval_score"] is not None
     assert (tmp_path / "best" / "reward.py").exists()
     # resume on a finished run loads everything and reports the same result
     q = _run(f"resume={tmp_path}", "progress=false", f"hydra.run.dir={tmp_path}/again", cwd=ROOT)
@@ -56,6 +57,7 @@ def test_smoke_run_prints_mts_and_writes_records(tmp_path, task, method):
     assert "MTS = " in p.stdout
     summary = json.loads((run_dir / "summary.json").read_text())
     assert set(summary) == SUMMARY_KEYS  # the same shape as a co-evolution run's
+    assert summary["eval_episodes"] == 8 and len(summary["eval_ci95"]) == 2
     assert summary["task"] == task and summary["method"] == method
     assert summary["tts_epochs"] == 4 and summary["tts_frames"] == 4 * 16 * 32
     job = json.loads((run_dir / "jobs" / f"b00_{method}" / "result.json").read_text())

@@ -276,7 +276,7 @@ def test_each_reward_is_checked_and_dry_run_once_per_candidate(tmp_path, monkeyp
 
     monkeypatch.setattr(compile_mod, "check_source", count_check)
     monkeypatch.setattr(pipeline, "dry_run", count_dry)
-    cfg = cfg_for("method=roska", *FAST, "scale.samples=1")
+    cfg = cfg_for("method=roska", *FAST, "scale.samples=1", "eval.episodes=0")
     designer = ScriptedDesigner([[GOOD.format(w=1.0)], [GOOD.format(w=2.0)]])
     CoEvolution(cfg, tmp_path, designer=designer).run()
     _, rounds = _records(tmp_path)
@@ -289,7 +289,7 @@ def test_a_tampered_reward_fails_its_job_not_the_run(tmp_path):
     from roska.evolution.jobs import TrainJob, run_job
     from roska.records import RewardSpec
 
-    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1", "scale.samples=1")
+    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1", "scale.samples=1", "eval.episodes=0")
     designer = ScriptedDesigner([[GOOD.format(w=1.0)]])
     run = CoEvolution(cfg, tmp_path / "run", designer=designer)
     run.run()
@@ -308,6 +308,10 @@ def test_baseline_is_a_one_job_schedule_that_resumes(tmp_path):
     whole = CoEvolution(cfg, tmp_path / "whole").run()
     assert whole.tts_epochs == whole.planned_tts_epochs == cfg.scale.epochs_eureka
     assert whole.batches == 1 and whole.candidates == 1 and whole.llm.calls == 0
+    assert whole.eval_episodes == cfg.scale.eval_episodes == 8
+    assert whole.eval_ci95[0] <= whole.eval_score <= whole.eval_ci95[1]
+    ev = json.loads((tmp_path / "whole" / "best" / "eval.json").read_text())
+    assert len(ev["episode_scores"]) == 8 and ev["score"] == pytest.approx(whole.eval_score)
     job = json.loads((tmp_path / "whole" / "jobs" / "b00_human" / "result.json").read_text())
     assert len(job["records"]) == cfg.scale.epochs_eureka
     with pytest.raises(KeyboardInterrupt):
@@ -343,9 +347,9 @@ def test_eureka_and_roska_get_the_same_batch0_replies(tmp_path, roska_run):
 
 
 def test_the_task_description_is_the_instruction_the_designer_receives(tmp_path):
-    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1",
+    cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1", "scale.samples=1", "eval.episodes=0",
                   "task.description='To make the ant walk backwards slowly'")
-    designer = ScriptedDesigner([[GOOD.format(w=1.0)] * 2])
+    designer = ScriptedDesigner([[GOOD.format(w=1.0)]])
     CoEvolution(cfg, tmp_path, designer=designer).run()
     req = json.loads((tmp_path / "rounds" / "b00" / "ask0" / "request.json").read_text())
     assert "To make the ant walk backwards slowly" in json.dumps(req["messages"])
