@@ -110,6 +110,15 @@ class PPOConfig:
         )
         _check(self.bounds_loss_coef >= 0, "ppo.bounds_loss_coef", "must be >= 0")
         _check(self.lr > 0, "ppo.lr", f"must be > 0, got {self.lr}")
+        _check(self.min_lr > 0, "ppo.min_lr", f"must be > 0, got {self.min_lr}")
+        _check(
+            self.min_lr <= self.lr <= self.max_lr, "ppo.lr",
+            f"must lie in [ppo.min_lr, ppo.max_lr] = [{self.min_lr}, {self.max_lr}], got "
+            f"{self.lr} (the adaptive schedule keeps the rate inside them)",
+        )
+        _check(self.kl_threshold > 0, "ppo.kl_threshold", f"must be > 0, got {self.kl_threshold}")
+        _check(self.critic_coeff > 0, "ppo.critic_coeff", f"must be > 0, got {self.critic_coeff}")
+        _check(self.init_log_std == self.init_log_std, "ppo.init_log_std", "must be a number")
         _check(
             self.lr_schedule in ("adaptive", "constant"),
             "ppo.lr_schedule",
@@ -306,6 +315,12 @@ class MethodConfig:
             "method.initial_points",
             f"must be alphas in [0, 1], got {list(self.initial_points)}",
         )
+        pts = sorted(self.initial_points)
+        _check(
+            all(b - a > 1e-3 for a, b in zip(pts, pts[1:], strict=False)),
+            "method.initial_points",
+            f"must be distinct (more than 0.001 apart), got {list(self.initial_points)}",
+        )
         _check(
             self.bo_evaluations >= len(self.initial_points),
             "method.bo_evaluations",
@@ -452,6 +467,7 @@ class Config:
             f"must be csv, tensorboard, both or none, got {self.logger!r}",
         )
         _check(self.mujoco_threads >= 0, "mujoco_threads", "must be >= 0")
+        _check(0 <= self.seed < 2**31, "seed", f"must be in [0, 2**31), got {self.seed}")
 
 
 def register_configs() -> None:

@@ -3,6 +3,7 @@
 import dataclasses
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -129,3 +130,26 @@ def test_bad_config_fails_at_start_up_naming_the_key(tmp_path, override, message
     p = _run(override, "scale=smoke", "method=eureka", f"hydra.run.dir={tmp_path}", cwd=ROOT)
     assert p.returncode != 0
     assert message in p.stderr + p.stdout
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("ppo.max_lr=-0.001", "ppo.lr: must lie in [ppo.min_lr, ppo.max_lr]"),
+        ("ppo.min_lr=0.1", "ppo.lr: must lie in [ppo.min_lr, ppo.max_lr]"),
+        ("ppo.kl_threshold=-1", "ppo.kl_threshold: must be > 0"),
+        ("ppo.critic_coeff=-5", "ppo.critic_coeff: must be > 0"),
+        ("method.initial_points=[0.5,0.5]", "method.initial_points: must be distinct"),
+        ("seed=-1", "seed: must be in [0, 2**31)"),
+    ],
+)
+def test_values_that_would_train_nonsense_fail_naming_the_key(override, message):
+    from hydra import compose, initialize_config_dir
+
+    from roska.config import ConfigError, register_configs, to_dataclass
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[override])
+    with pytest.raises(ConfigError, match=re.escape(message)):
+        to_dataclass(cfg)
