@@ -20,6 +20,7 @@ score. Each file carries ``schema_version``; a file of another version raises
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -29,6 +30,8 @@ import typing
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypeVar
+
+from roska.metrics import mts
 
 #: Version of the record layout this roska writes and reads.
 SCHEMA_VERSION = 2
@@ -110,6 +113,12 @@ def _from_value(tp: Any, value: Any, where: str) -> Any:
     return value
 
 
+@functools.cache
+def _hints(cls: type) -> dict[str, Any]:
+    # resolved once per record class: a run's records are read by the thousand (trials, epochs)
+    return typing.get_type_hints(cls)
+
+
 @dataclasses.dataclass
 class Record:
     """Base of every record: ``to_json``/``from_json`` through the dataclass's type hints."""
@@ -120,7 +129,7 @@ class Record:
 
     @classmethod
     def _from_mapping(cls: type[R], data: Mapping[str, Any], where: str) -> R:
-        hints = typing.get_type_hints(cls)
+        hints = _hints(cls)
         kwargs = {}
         for f in dataclasses.fields(cls):
             if f.name in data:
@@ -316,8 +325,6 @@ class JobResult(FileRecord):
     @property
     def mts(self) -> float:
         """float: the max per-epoch task score of :attr:`records` (NaN without records)."""
-        from roska.metrics import mts
-
         return mts(self.records)
 
 
