@@ -12,12 +12,17 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $@
 
+# the tests also exercise the optional faces: SB3, MP4 video, ONNX export
+$(VENV)/.test-installed: $(VENV)/.installed
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,sb3,video,onnx]'
+	touch $@
+
 setup: $(VENV)/.installed
 
 demo: $(VENV)/.installed
 	$(PY) -m roska.main $(ARGS)
 
-test: $(VENV)/.installed
+test: $(VENV)/.test-installed
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q $(ARGS)
 

@@ -195,6 +195,7 @@ def main() -> None:
         if name in GYM_IDS:
             row.update(peer_rows(name, args.seconds))
         row["ratio_roska_batched_vs_rollout_2t"] = row["roska_batched"] / row["rollout_2t"]
+        row["ratio_roska_torchrl_vs_rollout_2t"] = row["roska_torchrl_env"] / row["rollout_2t"]
         row["ratio_roska_torchrl_vs_torchrl_GymEnv"] = (
             row["roska_torchrl_env"] / row["torchrl_GymEnv"] if "torchrl_GymEnv" in row else float("nan")
         )

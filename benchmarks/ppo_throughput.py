@@ -9,6 +9,9 @@ of minibatches of 512, GAE(0.99, 0.95), clipped objective.
   sb3       : stable-baselines3 PPO("MlpPolicy", "Humanoid-v5", n_steps=4096, batch_size=512,
               n_epochs=5, net_arch=[256, 128])
 
+  physics   : the 2-thread ``mujoco.rollout`` limit for the same robot and copies (env steps/s,
+              benchmarks/env_throughput.py's physics rows), the ceiling of any PPO on it
+
 Prints each row's frames/s and roska's time split (collection incl. policy inference, GAE,
 update), the ratios, and a final JSON line. Usage:
 ``python benchmarks/ppo_throughput.py [--batches 6] [--skip-sb3]``
@@ -158,6 +161,16 @@ def bench_sb3(batches: int) -> dict:
     return {"frames_per_s": batches * FRAMES / total}
 
 
+def bench_physics(n: int, seconds: float) -> dict:
+    from env_throughput import physics_rows
+
+    from roska.envs import make_task
+
+    task = make_task("humanoid", num_envs=1)
+    rows = physics_rows(task.model, n, task.frame_skip, seconds, task.termination_height)
+    return {"rollout_2t_steps_per_s": rows["rollout_2t"], "rollout_1t_steps_per_s": rows["rollout_1t"]}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--batches", type=int, default=6)
@@ -167,7 +180,8 @@ def main() -> None:
     p.add_argument("--skip-sb3", action="store_true")
     args = p.parse_args()
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-    res = {"roska": bench_roska(args.batches, args.update_threads, args.num_envs)}
+    res = {"physics": bench_physics(args.num_envs, 4.0)}
+    res["roska"] = bench_roska(args.batches, args.update_threads, args.num_envs)
     if not args.skip_torchrl:
         res["torchrl"] = bench_torchrl(args.batches)
     if not args.skip_sb3:
@@ -176,18 +190,22 @@ def main() -> None:
           f"{platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}")
     print(f"{'row':10s}{'frames/s':>12s}{'collect f/s':>14s}{'update f/s':>14s}")
     for k, v in res.items():
+        if k == "physics":
+            continue
         print(f"{k:10s}{v['frames_per_s']:>12,.0f}{v.get('collect_frames_per_s', float('nan')):>14,.0f}"
               f"{v.get('update_frames_per_s', float('nan')):>14,.0f}")
     s = res["roska"]["split_s"]
     tot = res["roska"]["total_s"]
     print("roska split: " + ", ".join(f"{k[:-2]} {v:.2f}s ({v / tot:.0%})" for k, v in s.items())
           + "  (policy inference is part of collection)")
-    ratios = {}
+    limit = res["physics"]["rollout_2t_steps_per_s"]
+    print(f"physics limit (2-thread mujoco.rollout, {args.num_envs} copies): {limit:,.0f} steps/s")
+    ratios = {"roska_vs_physics_limit": res["roska"]["frames_per_s"] / limit}
     if "torchrl" in res:
         ratios["roska_vs_torchrl"] = res["roska"]["frames_per_s"] / res["torchrl"]["frames_per_s"]
     if "sb3" in res:
         ratios["roska_vs_sb3"] = res["roska"]["frames_per_s"] / res["sb3"]["frames_per_s"]
-    print("ratios: " + ", ".join(f"{k} {v:.2f}x" for k, v in ratios.items()))
+    print("ratios: " + ", ".join(f"{k} {v:.2f}" for k, v in ratios.items()))
     print(json.dumps({"benchmark": "ppo_throughput", "results": res, "ratios": ratios}))
 
 

@@ -7,8 +7,11 @@ the config (frames per epoch, TTS) are computed in code, never written back.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
@@ -19,6 +22,10 @@ BUDGETS = ("eureka", "init", "best", "best_first", "bo", "post", "uniform")
 SEARCHES = ("scbo", "uniform", "fixed", "none")
 REWARD_SOURCES = ("designer", "human", "sparse")
 FEEDBACK = ("best", "winner")
+#: What a fixed-reward row's ``method.epochs`` may name (or a positive epoch count).
+EPOCHS = ("t_eureka", "sequential", "tts")
+#: The package's config directory (Hydra's ``config_path`` of :mod:`roska.main`).
+CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 
 class ConfigError(ValueError):
@@ -259,6 +266,15 @@ class MethodConfig:
         uniform_points: the uniform search's evenly spaced alphas (paper: 11).
         alpha: the fixed search's alpha (Table 2: 0, 0.5, 1).
         score_window: epochs averaged into s(alpha) (0: a quarter of the evaluation budget).
+        epochs: a fixed-reward baseline's budget, in place of ``first`` (empty: ``first``):
+            ``t_eureka`` (``scale.epochs_eureka``, the paper's), ``sequential`` (as many epochs
+            as ``compare``'s final policy trains in sequence,
+            :func:`~roska.metrics.sequential_epochs`), ``tts`` (``compare``'s whole planned TTS
+            as one policy, :func:`~roska.metrics.planned_tts`) or an epoch count. Computed from
+            ``compare``'s schedule at the run's scale, never from a run. Only for one-policy
+            rows with a built-in reward (``rounds: 1``, ``samples: 1``, ``extend_first: none``).
+        compare: the method row (``conf/method/<compare>.yaml``, or one on Hydra's search
+            path) whose schedule ``epochs: sequential|tts`` matches.
     """
 
     name: str = "roska"
@@ -281,6 +297,8 @@ class MethodConfig:
     uniform_points: int = 11
     alpha: float = 0.5
     score_window: int = 0
+    epochs: str = ""
+    compare: str = "roska"
 
     def validate(self) -> None:
         _check(bool(self.name) and "/" not in self.name, "method.name", "must be a plain name")
@@ -329,6 +347,63 @@ class MethodConfig:
         _check(self.uniform_points >= 2, "method.uniform_points", "must be >= 2")
         _check(0.0 <= self.alpha <= 1.0, "method.alpha", f"must be in [0, 1], got {self.alpha}")
         _check(self.score_window >= 0, "method.score_window", "must be >= 0")
+        self._validate_epochs()
+
+    def _validate_epochs(self) -> None:
+        e = str(self.epochs).strip()
+        if not e:
+            return
+        _check(
+            e in EPOCHS or (e.isdigit() and int(e) > 0), "method.epochs",
+            f"must be one of t_eureka, sequential, tts or a positive epoch count, got "
+            f"{self.epochs!r}",
+        )
+        _check(
+            self.rewards != "designer", "method.epochs",
+            f"only a row whose reward is fixed (method.rewards=human or sparse) takes one "
+            f"policy's budget from it; a designer row's rewards change between batches, so its "
+            f"budget is its schedule (method.first, ...), got method.epochs={e!r}",
+        )
+        _check(
+            self.rounds == 1 and self.samples == 1, "method.epochs",
+            f"is one policy's whole training: needs method.rounds=1 and method.samples=1 (no "
+            f"later batches, no evolution), got rounds={self.rounds}, samples={self.samples}",
+        )
+        _check(
+            parse_budget(self.extend_first) == (None, 0), "method.epochs",
+            f"is one policy's whole training: needs method.extend_first=none, got "
+            f"{self.extend_first!r}",
+        )
+        if e in ("sequential", "tts"):
+            _check(bool(self.compare) and "/" not in self.compare, "method.compare",
+                   f"must name a method row, got {self.compare!r}")
+            row = method_row(self.compare)
+            _check(
+                str(row.epochs).strip() not in ("sequential", "tts"), "method.compare",
+                f"row {self.compare!r} takes its own budget from another row "
+                f"(epochs={row.epochs}): compare with a row that has a schedule",
+            )
+
+    def first_epochs(self, scale: ScaleConfig) -> int:
+        """Epochs of a from-scratch candidate at ``scale``: ``epochs`` when set, else ``first``.
+
+        ``sequential`` and ``tts`` are :func:`~roska.metrics.sequential_epochs` and
+        :func:`~roska.metrics.planned_tts` of the ``compare`` row at the same scale.
+        """
+        e = str(self.epochs).strip()
+        if not e:
+            return scale.budget(self.first)
+        if e == "t_eureka":
+            return scale.epochs_eureka
+        if e.isdigit():
+            return int(e)
+        # local: metrics imports this module's types
+        from roska.metrics import planned_tts, sequential_epochs
+
+        if e not in ("sequential", "tts"):
+            raise ConfigError(f"method.epochs: {self.epochs!r} is no budget")
+        row = method_row(self.compare)
+        return (sequential_epochs if e == "sequential" else planned_tts)(row, scale)
 
     def num_rounds(self, scale: ScaleConfig) -> int:
         """N, batches in all, at ``scale``."""
@@ -345,8 +420,19 @@ class MethodConfig:
                 "none": 0}[self.search]
 
     def label(self) -> str:
-        """The row's name in reports: the name, with the alpha of a fixed search."""
-        return f"{self.name}(alpha={self.alpha:g})" if self.search == "fixed" else self.name
+        """The row's name in reports: the name, with a fixed search's alpha and a matched budget.
+
+        ``roska_fixed(alpha=0.5)``, ``sparse(epochs=sequential)``,
+        ``human(epochs=tts of roska_u)``, ``sparse(epochs=40)``; ``t_eureka`` is the paper's
+        budget and adds nothing.
+        """
+        params = [f"alpha={self.alpha:g}"] if self.search == "fixed" else []
+        e = str(self.epochs).strip()
+        if e in ("sequential", "tts"):
+            params.append(f"epochs={e}" + ("" if self.compare == "roska" else f" of {self.compare}"))
+        elif e and e != "t_eureka":
+            params.append(f"epochs={e}")
+        return f"{self.name}({', '.join(params)})" if params else self.name
 
     def make_search(self, seed: int):
         """The alpha search this method uses (:mod:`roska.evolution.search`)."""
@@ -362,6 +448,49 @@ class MethodConfig:
         if self.search not in kwargs:
             raise ConfigError(f"method.search: {self.search!r} has no alpha search")
         return make_search(self.search, **kwargs[self.search])
+
+
+def method_row(name: str) -> MethodConfig:
+    """The method row ``name`` (``conf/method/<name>.yaml``) as Hydra composes it.
+
+    Its ``defaults`` are merged as for ``method=<name>``; inside a running app (or an
+    ``initialize_*`` context) through that app's search path, so rows under
+    ``hydra.searchpath`` are found too; otherwise from the package's ``conf/``.
+
+    Raises:
+        ConfigError: no such row, or it does not compose (names ``method.compare``).
+    """
+    from hydra.core.global_hydra import GlobalHydra
+    from hydra.core.hydra_config import HydraConfig
+
+    live = GlobalHydra.instance().is_initialized()
+    search = tuple(HydraConfig.get().searchpath) if live and HydraConfig.initialized() else ()
+    return copy.deepcopy(_compose_row(name, search, live))
+
+
+@functools.lru_cache(maxsize=32)
+def _compose_row(name: str, search: tuple[str, ...], live: bool) -> MethodConfig:
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    register_configs()
+    overrides = [f"method={name}"]
+    if search:
+        overrides.append("hydra.searchpath=[" + ",".join(repr(str(p)) for p in search) + "]")
+    try:
+        if live:
+            cfg = compose(config_name="config", overrides=overrides)
+        else:
+            with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+                cfg = compose(config_name="config", overrides=overrides)
+        row = OmegaConf.to_object(cfg.method)
+    except Exception as err:  # Hydra's missing-config and composition errors
+        raise ConfigError(
+            f"method.compare: no method row {name!r} to compare with "
+            f"({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''})"
+        ) from None
+    assert isinstance(row, MethodConfig)
+    return row
 
 
 @dataclass
@@ -388,6 +517,9 @@ class LLMConfig:
     # offline designer only: how far a revision moves from the best reward, in [0, 1]
     # (0 re-tunes a constant or two, 0.3 = GPT-4o's revisions, 1 rewrites from the library)
     drift: float = 0.3
+    # files designer only (provider: files): the directory whose *.md replies and *.py reward
+    # files are the replies, in name order, K per request, cycling
+    path: str = ""
 
 
 @dataclass
@@ -417,21 +549,62 @@ class EvalConfig:
         _check(self.retrain_seeds >= 0, "eval.retrain_seeds", "must be >= 0")
 
 
+#: where candidates train (:func:`roska.evolution.executors.make_executor`)
+EXECUTORS = ("isolated", "pool", "inprocess", "ray")
+
+
 @dataclass
 class ExecutorConfig:
-    """Where a round's K candidates train: ``inprocess``, ``pool`` (local processes) or ``ray``."""
+    """Where a round's K candidates train.
 
-    kind: str = "inprocess"
+    Attributes:
+        kind: ``isolated`` (default: one worker process at a time, with the run's thread
+            settings), ``pool`` (``workers`` worker processes at once, one torch and one MuJoCo
+            thread each), ``inprocess`` (this process: for debugging; a reward that crashes
+            the process takes the run with it) or ``ray``.
+        workers: worker processes of ``pool``.
+        address: Ray's cluster address.
+        memory_gb: memory ceiling of each worker process in GiB (0: 80% of the machine's
+            memory, split between the workers).
+        stall_timeout_s: a job that finishes no epoch for this long is stopped (a hang) ...
+        stall_factor: ... or for this many median epoch times, whichever is longer.
+    """
+
+    kind: str = "isolated"
     workers: int = 2
     address: str | None = None
+    memory_gb: float = 0.0
+    stall_timeout_s: float = 120.0
+    stall_factor: float = 20.0
 
     def validate(self) -> None:
         _check(
-            self.kind in ("inprocess", "pool", "ray"),
+            self.kind in EXECUTORS,
             "executor.kind",
-            f"must be inprocess, pool or ray, got {self.kind!r}",
+            f"must be one of {', '.join(EXECUTORS)}, got {self.kind!r}",
         )
         _check(self.workers >= 1, "executor.workers", f"must be >= 1, got {self.workers}")
+        _check(self.memory_gb >= 0, "executor.memory_gb", f"must be >= 0, got {self.memory_gb}")
+        _check(self.stall_timeout_s > 0, "executor.stall_timeout_s",
+               f"must be > 0, got {self.stall_timeout_s}")
+        _check(self.stall_factor >= 1, "executor.stall_factor",
+               f"must be >= 1, got {self.stall_factor}")
+
+
+@dataclass
+class RewardConfig:
+    """Limits on a reward in training (the checks before training have their own).
+
+    Attributes:
+        max_step_ms: the longest a reward may take per env step, in milliseconds (3 steps in a
+            row over it fail the candidate; 0: no limit). Built-in rewards take well under 1 ms
+            on 32-64 copies.
+    """
+
+    max_step_ms: float = 50.0
+
+    def validate(self) -> None:
+        _check(self.max_step_ms >= 0, "reward.max_step_ms", f"must be >= 0, got {self.max_step_ms}")
 
 
 @dataclass
@@ -439,7 +612,8 @@ class Config:
     """The whole run.
 
     ``resume``: a run directory of an interrupted run; its own ``config.yaml`` is used and the
-    run continues there from its last completed candidate.
+    run continues there from its last completed candidate. Only overrides that do not change
+    the experiment are applied (:data:`roska.rundir.SAFE_KEYS`); any other is refused.
     """
 
     task: TaskConfig = field(default_factory=TaskConfig)
@@ -448,6 +622,7 @@ class Config:
     ppo: PPOConfig = field(default_factory=PPOConfig)
     scale: ScaleConfig = field(default_factory=ScaleConfig)
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
+    reward: RewardConfig = field(default_factory=RewardConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
     seed: int = 0
     resume: str | None = None
@@ -460,6 +635,7 @@ class Config:
         self.scale.validate()
         self.method.validate()
         self.executor.validate()
+        self.reward.validate()
         self.eval.validate()
         _check(
             self.logger in ("csv", "tensorboard", "both", "none"),

@@ -4,10 +4,17 @@
 Every method, baselines included, is a schedule (``conf/method/*.yaml``) run by the same
 :class:`~roska.evolution.orchestrator.CoEvolution`; this module builds its components once
 (task card, designer, executor, run-level logger) and injects them.
+
+A run owns its directory (:mod:`roska.rundir`): it holds the directory's lock while it runs; a
+new run starts only in an empty directory; ``resume=DIR`` runs DIR's own config with only the
+overrides that do not change the experiment, and a finished run's resume reports its summary.
 """
 
 from __future__ import annotations
 
+import logging
+import secrets
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -19,58 +26,128 @@ from tqdm import tqdm
 from roska.config import Config, ConfigError, register_configs, to_dataclass
 from roska.envs import task_card, task_class
 from roska.evolution.executors import make_executor
-from roska.evolution.orchestrator import CoEvolution
+from roska.evolution.orchestrator import CoEvolution, RoundFailed
+from roska.evolution.workers import WorkerLimits
+from roska.llm.base import LLMError
 from roska.llm.factory import make_designer
-from roska.records import Summary
+from roska.records import CorruptRecord, RecordError, Summary
 from roska.rl.loggers import make_logger_for
+from roska.rundir import RunLock, check_new_run_dir, resume_config
+
+log = logging.getLogger(__name__)
 
 
-def designer_for(cfg: Config, run_dir: Path) -> Any:
-    """The reward designer of ``cfg.llm`` (``None`` for rows that never ask one)."""
+class LazyDesigner:
+    """A designer built on its first request.
+
+    A resumed run replays its stored replies and never asks for them again: it needs the
+    designer (and its API key) only when it must ask for a new reply.
+    """
+
+    def __init__(self, make: Callable[[], Any]) -> None:
+        self._make = make
+        self._inner: Any = None
+
+    @property
+    def inner(self) -> Any:
+        """The designer, built now if it was not yet."""
+        if self._inner is None:
+            self._inner = self._make()
+        return self._inner
+
+    def generate(self, request: Any) -> Any:
+        return self.inner.generate(request)
+
+
+def designer_for(cfg: Config, run_dir: Path, lazy: bool = False) -> Any:
+    """The reward designer of ``cfg.llm`` (``None`` for rows that never ask one).
+
+    ``lazy``: built on its first request (:class:`LazyDesigner`; resumed runs).
+    """
     if cfg.method.rewards != "designer":
         return None
+    if lazy:
+        return LazyDesigner(lambda: make_designer(cfg.llm, run_dir, seed=cfg.seed))
     return make_designer(cfg.llm, run_dir, seed=cfg.seed)
 
 
-def run(cfg: Config, run_dir: Path) -> Summary:
-    """Run ``cfg`` with outputs under ``run_dir``; returns the summary."""
-    task_class(cfg.task.name)  # an unknown task fails here, before anything runs
-    run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
-    card = task_card(cfg.task.name, cfg.task.kwargs, cfg.task.description)
-    designer = designer_for(cfg, run_dir)
-    logger = make_logger_for(cfg.logger, run_dir)
-    executor = make_executor(cfg.executor.kind, cfg.executor.workers, cfg.executor.address)
-    total = cfg.method.num_rounds(cfg.scale) * cfg.method.num_samples(cfg.scale)
+def finished_summary(run_dir: Path) -> Summary | None:
+    """The summary of a run in ``run_dir`` that finished (``None``: unfinished or stopped)."""
+    path = run_dir / "summary.json"
+    if not path.exists():
+        return None
     try:
-        with tqdm(total=total, desc=f"{cfg.task.name}/{cfg.method.name}", unit="cand",
-                  disable=not cfg.progress) as bar:
-            runner = CoEvolution(cfg, run_dir, designer=designer, executor=executor, card=card,
-                                 logger=logger, progress=bar)
-            return runner.run()
-    finally:
-        executor.close()
+        s = Summary.load(path)
+    except CorruptRecord as err:
+        log.warning("%s: the run's records are read again and it is written anew", err)
+        return None
+    return s if s.status == "finished" else None
 
 
-def resolve(dcfg: DictConfig) -> tuple[Config, Path]:
-    """The config and run directory: Hydra's, or the resumed run's own."""
+def run(cfg: Config, run_dir: Path, resumed: bool = False) -> Summary:
+    """Run ``cfg`` with outputs under ``run_dir``, holding its lock; returns the summary.
+
+    A new run (``resumed=False``) needs an empty directory; a resumed run that had finished
+    returns its summary and runs nothing.
+    """
+    task_class(cfg.task.name)  # an unknown task fails here, before anything runs
+    with RunLock(run_dir):
+        if not resumed:
+            check_new_run_dir(run_dir, cfg)
+        else:
+            done = finished_summary(run_dir)
+            if done is not None:
+                return done
+        (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+        card = task_card(cfg.task.name, cfg.task.kwargs, cfg.task.description)
+        designer = designer_for(cfg, run_dir, lazy=resumed)
+        logger = make_logger_for(cfg.logger, run_dir)
+        e = cfg.executor
+        limits = WorkerLimits(e.memory_gb, e.stall_timeout_s, e.stall_factor)
+        executor = make_executor(e.kind, e.workers, e.address, limits)
+        total = cfg.method.num_rounds(cfg.scale) * cfg.method.num_samples(cfg.scale)
+        try:
+            with tqdm(total=total, desc=f"{cfg.task.name}/{cfg.method.name}", unit="cand",
+                      disable=not cfg.progress) as bar:
+                runner = CoEvolution(cfg, run_dir, designer=designer, executor=executor,
+                                     card=card, logger=logger, progress=bar)
+                return runner.run()
+        finally:
+            executor.close()
+
+
+def resolve(
+    dcfg: DictConfig, overrides: Sequence[str] | None = None
+) -> tuple[Config, Path, bool]:
+    """The config, the run directory and whether the run resumes.
+
+    Hydra's output directory for a new run; for ``resume=DIR``, DIR and its own config with
+    the command line's safe overrides (:func:`roska.rundir.resume_config`).
+
+    Args:
+        dcfg: the composed config.
+        overrides: the command line's overrides (default: Hydra's).
+    """
     cfg = to_dataclass(dcfg)
     if cfg.resume is None:
-        return cfg, Path(HydraConfig.get().runtime.output_dir)
+        return cfg, Path(HydraConfig.get().runtime.output_dir), False
     run_dir = Path(cfg.resume).expanduser().resolve()
-    saved = run_dir / "config.yaml"
-    if not saved.exists():
-        raise ConfigError(f"resume: {saved} not found (not a roska run directory?)")
-    merged = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.load(saved))
-    old = to_dataclass(merged)
-    old.resume = None
-    return old, run_dir
+    if overrides is None:
+        overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
+    return resume_config(run_dir, dcfg, overrides), run_dir, True
+
+
+#: errors that are the user's to act on: one message (it says what to do), exit status 1
+REPORTED = (ConfigError, RecordError, RoundFailed, LLMError)
 
 
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 def main(dcfg: DictConfig) -> float:
-    cfg, run_dir = resolve(dcfg)
-    s = run(cfg, run_dir)
+    try:
+        cfg, run_dir, resumed = resolve(dcfg)
+        s = run(cfg, run_dir, resumed)
+    except REPORTED as err:
+        raise SystemExit(f"roska: {type(err).__name__}: {err}") from None
     print(
         f"{s.task} {s.method} scale={s.scale} seed={s.seed}: "
         f"MTS = {s.mts:.4f} (TTS {s.tts_epochs} epochs) -> {run_dir}"
@@ -79,6 +156,10 @@ def main(dcfg: DictConfig) -> float:
 
 
 register_configs()
+# the unique tail of a default run directory (conf/config.yaml's hydra.run.dir): cached, one
+# value per process, and Hydra copies its resolver cache into every job of a sweep
+OmegaConf.register_new_resolver("roska_unique", lambda: secrets.token_hex(3), use_cache=True,
+                                replace=True)
 
 if __name__ == "__main__":
     main()

@@ -53,15 +53,17 @@ def planned_tts(method: MethodConfig, scale: ScaleConfig) -> int:
     ``roska`` K x T_init + T_best_first + (N - 1) x (K x J x T_BO + K x T_post + T_best);
     ``roska_u`` K x T_eureka + (N - 1) x K x (P x T_U + T_best) (the paper's formula; its text's
     ratio 2.2 does not follow from it: the formula gives 210000 / 90000 = 2.33); ``human`` and
-    ``sparse`` one candidate's T_eureka.
+    ``sparse`` one candidate's T_eureka (with ``method.epochs``: that budget,
+    :meth:`~roska.config.MethodConfig.first_epochs`, in place of ``first``).
     """
     b = scale.budget
     k, n = method.num_samples(scale), method.num_rounds(scale)
-    first = k * b(method.first) + b(method.extend_first)
+    scratch = method.first_epochs(scale)
+    first = k * scratch + b(method.extend_first)
     if method.evolve:
         per = k * (method.evaluations * b(method.search_epochs) + b(method.post))
     else:
-        per = k * b(method.first)
+        per = k * scratch
     return first + (n - 1) * (per + b(method.extend))
 
 
@@ -74,12 +76,13 @@ def sequential_epochs(method: MethodConfig, scale: ScaleConfig) -> int:
     """
     b = scale.budget
     n = method.num_rounds(scale)
+    scratch = method.first_epochs(scale)
     if n == 1:
-        return b(method.first) + b(method.extend_first)
+        return scratch + b(method.extend_first)
     if not method.evolve:
-        return b(method.first) + b(method.extend)
+        return scratch + b(method.extend)
     trial = b(method.search_epochs) if method.evaluations else 0
-    return b(method.first) + b(method.extend_first) + (n - 1) * (
+    return scratch + b(method.extend_first) + (n - 1) * (
         trial + b(method.post) + b(method.extend)
     )
 

@@ -9,12 +9,21 @@ Everything a run writes about itself goes through this module, and everything th
     <run>/candidates.json                  CandidatesFile    (every candidate of the run)
     <run>/best/best.json                   BestRecord        (+ policy.pt, reward.py)
     <run>/rounds/bNN/askA/<name>.check.json  RewardCheck     (a reward that passed its checks)
+    <run>/rounds/bNN/gave_up.json          GaveUpRecord      (a batch whose rewards all failed)
     <run>/jobs/<key>/result.json           JobResult         (+ state.pt)
 
 JSON is strict (``json.loads`` of any file parses under ``python -m json.tool``): a non-finite
 float is written as ``null`` and read back as ``nan``; a record's ``status`` says why it has no
 score. Each file carries ``schema_version``; a file of another version raises
-:class:`RecordError` naming the file and both versions.
+:class:`RecordError` naming the file and both versions; a damaged one (truncated, not JSON)
+raises :class:`CorruptRecord` naming the file and what to do about it.
+
+Paths are stored relative: a record's path fields (``metadata={"path": True}``) are written
+relative to the run directory (a check record's relative to its own directory, where its code
+and TorchScript files lie), and read back as absolute paths under the directory the record is
+read from. A run directory moved or copied elsewhere reads its own files. A path outside that
+directory is kept absolute (and records of older roskas, which stored absolute paths, read as
+they were written).
 """
 
 from __future__ import annotations
@@ -29,7 +38,7 @@ import types
 import typing
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 from roska.metrics import mts
 
@@ -41,6 +50,15 @@ R = TypeVar("R", bound="Record")
 
 class RecordError(ValueError):
     """A run record is missing, unreadable, or of another schema version; the message says which."""
+
+
+class CorruptRecord(RecordError):
+    """A record file that exists but does not parse (truncated, altered); names the file."""
+
+
+def path_field(default: Any = None) -> Any:
+    """A dataclass field holding a file path: stored relative to the record's root directory."""
+    return dataclasses.field(default=default, metadata={"path": True})
 
 
 # -- strict JSON -----------------------------------------------------------------------------------
@@ -74,7 +92,7 @@ def read_json(path: str | os.PathLike[str]) -> Any:
     except FileNotFoundError:
         raise RecordError(f"{path}: missing") from None
     except (OSError, ValueError) as err:
-        raise RecordError(f"{path}: unreadable ({type(err).__name__}: {err})") from None
+        raise CorruptRecord(f"{path}: unreadable ({type(err).__name__}: {err})") from None
 
 
 def sha256_file(path: str | os.PathLike[str]) -> str:
@@ -119,6 +137,67 @@ def _hints(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
 
+# -- relative paths --------------------------------------------------------------------------------
+def _type_has_paths(tp: Any) -> bool:
+    if isinstance(tp, type) and issubclass(tp, Record):
+        return _has_paths(tp)
+    return any(_type_has_paths(a) for a in typing.get_args(tp))
+
+
+@functools.cache
+def _has_paths(cls: type) -> bool:
+    hints = _hints(cls)
+    return any(f.metadata.get("path") or _type_has_paths(hints[f.name])
+               for f in dataclasses.fields(cls))
+
+
+def _convert(tp: Any, value: Any, fn: Any) -> Any:
+    """``value`` (JSON data of type ``tp``) with ``fn`` applied to every path field in it."""
+    if value is None:
+        return None
+    if isinstance(tp, type) and issubclass(tp, Record):
+        if not isinstance(value, Mapping) or not _has_paths(tp):
+            return value
+        hints = _hints(tp)
+        out = dict(value)
+        for f in dataclasses.fields(tp):
+            v = value.get(f.name)
+            if v is None:
+                continue
+            if f.metadata.get("path"):
+                out[f.name] = fn(v) if isinstance(v, str) and v else v
+            elif _type_has_paths(hints[f.name]):
+                out[f.name] = _convert(hints[f.name], v, fn)
+        return out
+    origin = typing.get_origin(tp)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        return _convert(args[0], value, fn) if len(args) == 1 else value
+    if origin is list and isinstance(value, list):
+        (arg,) = typing.get_args(tp) or (Any,)
+        return [_convert(arg, v, fn) for v in value]
+    if origin is dict and isinstance(value, Mapping):
+        _, arg = typing.get_args(tp) or (str, Any)
+        return {k: _convert(arg, v, fn) for k, v in value.items()}
+    return value
+
+
+def relative_to_root(path: str, root: Path) -> str:
+    """``path`` relative to ``root`` (POSIX form) when it lies inside it, else absolute."""
+    p = os.path.abspath(path)
+    for a, r in ((p, os.path.abspath(root)), (os.path.realpath(p), os.path.realpath(root))):
+        try:
+            return Path(a).relative_to(r).as_posix()
+        except ValueError:
+            continue
+    return p
+
+
+def under_root(path: str, root: Path) -> str:
+    """A stored ``path`` as an absolute path: a relative one under ``root``."""
+    return path if os.path.isabs(path) else str(Path(root) / path)
+
+
 @dataclasses.dataclass
 class Record:
     """Base of every record: ``to_json``/``from_json`` through the dataclass's type hints."""
@@ -152,18 +231,41 @@ class FileRecord(Record):
 
     schema_version: int = SCHEMA_VERSION
 
+    #: directories between the file and the root its paths are relative to (the run directory)
+    _root_depth: ClassVar[int] = 0
+    #: what to do about a damaged file of this kind (appended to :class:`CorruptRecord`)
+    _repair: ClassVar[str] = (
+        "it is derived from the run's other records: resume the run "
+        "(python -m roska.main resume=<run dir>) to write it again"
+    )
+
+    @classmethod
+    def root_of(cls, path: str | os.PathLike[str]) -> Path:
+        """The directory this kind of record at ``path`` stores its paths relative to."""
+        parents = Path(os.path.abspath(path)).parents
+        return parents[min(cls._root_depth, len(parents) - 1)]
+
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write the record (strict JSON, atomic) and return its path."""
+        """Write the record (strict JSON, atomic, paths relative) and return its path."""
         self.schema_version = SCHEMA_VERSION
-        write_json(path, self.to_json())
+        root = self.root_of(path)
+        write_json(path, _convert(type(self), self.to_json(),
+                                  lambda p: relative_to_root(p, root)))
         return Path(path)
 
     @classmethod
     def load(cls: type[R], path: str | os.PathLike[str]) -> R:
-        """Read a record file; another schema version is a clear :class:`RecordError`."""
-        data = read_json(path)
+        """Read a record file; another schema version is a clear :class:`RecordError`.
+
+        A damaged file is a :class:`CorruptRecord` naming it and what to do. Relative paths
+        come back absolute, under the directory the file is read from.
+        """
+        try:
+            data = read_json(path)
+        except CorruptRecord as err:
+            raise CorruptRecord(f"{err}; {cls._repair}") from None
         if not isinstance(data, Mapping):
-            raise RecordError(f"{path}: expected a JSON object (written by another roska?)")
+            raise CorruptRecord(f"{path}: expected a JSON object; {cls._repair}")
         version = data.get("schema_version", 1)
         if version != SCHEMA_VERSION:
             raise RecordError(
@@ -171,7 +273,8 @@ class FileRecord(Record):
                 f"reads version {SCHEMA_VERSION}. Re-run it, or read it with the roska that "
                 "wrote it."
             )
-        return cls.from_json(data, str(path))
+        root = cls.root_of(path)
+        return cls.from_json(_convert(cls, data, lambda p: under_root(p, root)), str(path))
 
 
 # -- rewards ---------------------------------------------------------------------------------------
@@ -187,7 +290,7 @@ class RewardSpec(Record):
 
     kind: str
     name: str
-    check: str | None = None
+    check: str | None = path_field()
 
 
 @dataclasses.dataclass
@@ -227,10 +330,13 @@ class RewardCheck(FileRecord):
         dry_run: the dry run's measurements.
     """
 
+    _root_depth: ClassVar[int] = 0  # its files lie beside it: paths relative to its directory
+    _repair: ClassVar[str] = "delete it (and resume) to check the reward again"
+
     name: str = ""
-    code_path: str = ""
+    code_path: str = path_field("")
     sha256: str = ""
-    script_path: str = ""
+    script_path: str = path_field("")
     script_sha256: str = ""
     function_name: str = "compute_reward"
     arg_names: list[str] = dataclasses.field(default_factory=list)
@@ -307,15 +413,28 @@ class JobResult(FileRecord):
             job: the best trial's epochs (search jobs), then the training after it.
         search: the alpha search, for jobs that evolve a policy.
         state_path: the trained state (``state.pt``), when ok.
+        state_sha256: SHA-256 of ``state_path``'s bytes, recorded by the orchestrator when the
+            result comes back (empty: not recorded yet); every use of the state verifies it.
         epochs, frames: every epoch and frame the job trained (all trials included).
+        fault: whose fault a failure is: ``"candidate"`` (its reward or its training: raised,
+            non-finite, too slow, over the memory ceiling, killed the worker; permanent, never
+            retried) or ``"infrastructure"`` (the machine or the run: out of memory outside the
+            reward, disk full, interrupted, a bug; retried on resume); empty when ok.
     """
+
+    _root_depth: ClassVar[int] = 2  # jobs/<key>/result.json
+    _repair: ClassVar[str] = (
+        "delete the job's directory to train the job again (resuming the run does it)"
+    )
 
     key: str = ""
     status: str = "ok"
     reason: str = ""
+    fault: str = ""
     records: list[dict[str, Any]] = dataclasses.field(default_factory=list)
     search: SearchRecord | None = None
-    state_path: str | None = None
+    state_path: str | None = path_field()
+    state_sha256: str = ""
     epochs: int = 0
     frames: int = 0
 
@@ -352,7 +471,7 @@ class CandidateRecord(Record):
     status: str
     error: str = ""
     reward: RewardSpec | None = None
-    code_path: str | None = None
+    code_path: str | None = path_field()
     score: float = math.nan
     epochs: int = 0
     frames: int = 0
@@ -393,10 +512,12 @@ class CandidatesFile(FileRecord):
 class BestRecord(FileRecord):
     """``best/best.json``: theta_best's V, the batch it came from, and its reward."""
 
+    _root_depth: ClassVar[int] = 1  # best/best.json
+
     score: float = math.nan
     batch: int = 0
     reward: RewardSpec | None = None
-    code_path: str | None = None
+    code_path: str | None = path_field()
 
 
 @dataclasses.dataclass
@@ -405,7 +526,7 @@ class BestEntry(Record):
 
     batch: int
     score: float
-    code: str | None = None
+    code: str | None = path_field()
     reward: str = ""
 
 
@@ -435,6 +556,9 @@ class EvalRecord(FileRecord):
         retrain_mts: MTS of each from-scratch retraining of the final reward.
         retrain_jobs: their job keys.
     """
+
+    _root_depth: ClassVar[int] = 1  # best/eval.json
+    _repair: ClassVar[str] = "delete it (and resume) to evaluate the final policy again"
 
     episodes: int = 0
     score: float = math.nan
@@ -472,6 +596,9 @@ class Summary(FileRecord):
         retrain_mts, retrain_mts_std, retrain_seeds: the final reward retrained from scratch
             (``eval.retrain_seeds`` seeds, T_eureka each): mean and sample std of their MTS.
         wall_s: seconds of this process (a resumed run counts only its own).
+        status: ``"finished"`` (the whole schedule ran) or ``"stopped"`` (a batch failed for
+            good: the summary is of the best so far; resuming asks that batch afresh).
+        stop_reason: why a stopped run stopped.
     """
 
     task: str = ""
@@ -489,8 +616,8 @@ class Summary(FileRecord):
     candidates: int = 0
     failed_candidates: int = 0
     best_batch: int = 0
-    best_reward: str | None = None
-    best_checkpoint: str | None = None
+    best_reward: str | None = path_field()
+    best_checkpoint: str | None = path_field()
     best_history: list[BestEntry] = dataclasses.field(default_factory=list)
     llm: LLMUsage = dataclasses.field(default_factory=LLMUsage)
     eval_score: float = math.nan
@@ -500,6 +627,23 @@ class Summary(FileRecord):
     retrain_mts_std: float = math.nan
     retrain_seeds: int = 0
     wall_s: float = 0.0
+    status: str = "finished"
+    stop_reason: str = ""
+
+
+@dataclasses.dataclass
+class GaveUpRecord(FileRecord):
+    """``rounds/bNN/gave_up.json``: a batch whose rewards all failed their checks for good.
+
+    A resumed run replays the ``attempts`` stored asks, then asks afresh (as many attempts
+    again as one run makes) instead of replaying the same failures.
+    """
+
+    _root_depth: ClassVar[int] = 2
+
+    batch: int = 0
+    attempts: int = 0
+    reason: str = ""
 
 
 __all__ = [
@@ -509,9 +653,11 @@ __all__ = [
     "BestRecord",
     "CandidateRecord",
     "CandidatesFile",
+    "CorruptRecord",
     "DryRunRecord",
     "EvalRecord",
     "FileRecord",
+    "GaveUpRecord",
     "JobResult",
     "LLMUsage",
     "Record",
@@ -524,6 +670,7 @@ __all__ = [
     "TermStatsRecord",
     "TrialRecord",
     "epoch_record",
+    "path_field",
     "read_json",
     "sha256_file",
     "strict",

@@ -102,6 +102,38 @@ def test_a_method_defined_outside_the_package_runs(tmp_path):
     assert (run_dir / "jobs" / "b01_winner" / "result.json").exists()
 
 
+# ROSKA at scale=smoke (T_init 2, T_best 2, T_BO 1, T_post 1, N = K = 2, J = 12; the arithmetic
+# is in tests/test_metrics.py): its final policy trains 2 + 2 + (1 + 1 + 2) = 8 epochs in
+# sequence; its TTS is 2 x 2 + 2 + 2 x (12 x 1 + 1) + 2 = 34. The user row above (Eureka with
+# T_init extensions, 2 x 1 candidates): sequential T_eureka 4 + T_init 2 = 6, TTS 2 x 4 + 2 x 2.
+@pytest.mark.parametrize(
+    "overrides, epochs, label",
+    [
+        (["method=sparse", "method.epochs=sequential"], 8, "sparse(epochs=sequential)"),
+        (["method=sparse", "method.epochs=tts"], 34, "sparse(epochs=tts)"),
+        (["method=human_seq", "method.compare=my_eureka_plus"], 6,
+         "human_seq(epochs=sequential of my_eureka_plus)"),
+    ],
+)
+def test_a_baseline_trains_the_compared_rows_planned_epochs(tmp_path, overrides, epochs, label):
+    conf = tmp_path / "myconf"
+    (conf / "method").mkdir(parents=True)
+    (conf / "method" / "my_eureka_plus.yaml").write_text(USER_METHOD)
+    run_dir = tmp_path / "run"
+    p = _run(
+        "task=ant", *overrides, "scale=smoke", "eval.episodes=0", "progress=false",
+        f"hydra.searchpath=[file://{conf}]", f"hydra.run.dir={run_dir}", cwd=ROOT,
+    )
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert f"(TTS {epochs} epochs) -> {run_dir}" in p.stdout  # the run dir is still Hydra's
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["label"] == label and summary["batches"] == summary["candidates"] == 1
+    assert summary["tts_epochs"] == summary["planned_tts_epochs"] == epochs
+    assert summary["sequential_epochs"] == epochs
+    job = next((run_dir / "jobs").glob("b00_*/result.json"))
+    assert len(json.loads(job.read_text())["records"]) == epochs
+
+
 def test_multirun_sweeps_seeds(tmp_path):
     p = _run(
         "-m", "task=ant", "method=human", "scale=smoke", "progress=false", "seed=0,1",
@@ -124,6 +156,7 @@ def test_multirun_sweeps_seeds(tmp_path):
         ("llm=openai", "OPENAI_API_KEY"),
         ("task.name=antt", "unknown task 'antt'"),
         ("method.alpha=1.5", "method.alpha: must be in [0, 1]"),
+        ("method.epochs=sequential", "method.epochs: only a row whose reward is fixed"),
     ],
 )
 def test_bad_config_fails_at_start_up_naming_the_key(tmp_path, override, message):

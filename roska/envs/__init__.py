@@ -1,16 +1,26 @@
-"""Natively batched MuJoCo tasks, registered with Gymnasium as ``roska/<Name>-v0``."""
+"""Natively batched MuJoCo tasks, registered with Gymnasium as ``roska/<Name>-v0``.
+
+``BatchedVecEnv`` (the stable-baselines3 face, :mod:`roska.envs.sb3`) is imported on first use,
+so roska works without stable-baselines3.
+"""
+
+from typing import Any
 
 from roska.envs.base import BatchedTask, Field, FieldSpec, StepOutput
 from roska.envs.card import TaskCard, task_card
+from roska.envs.gym_api import BatchedVectorEnv, SingleTaskEnv
 from roska.envs.registry import GYM_IDS, TASKS, make_task, register_envs, task_class
 
 register_envs()
 
 __all__ = [
     "BatchedTask",
+    "BatchedVecEnv",
+    "BatchedVectorEnv",
     "Field",
     "FieldSpec",
     "GYM_IDS",
+    "SingleTaskEnv",
     "StepOutput",
     "TASKS",
     "TaskCard",
@@ -19,3 +29,11 @@ __all__ = [
     "task_card",
     "task_class",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name == "BatchedVecEnv":
+        from roska.envs.sb3 import BatchedVecEnv
+
+        return BatchedVecEnv
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,4 +1,5 @@
-"""Where the K independent candidates of a round train: in-process, a process pool, or Ray.
+"""Where the K independent candidates of a round train: isolated worker processes (one or a
+pool, :mod:`roska.evolution.workers`), this process (debugging), or Ray.
 
 Every job carries its own seed and writes its own result, so the executor changes wall time,
 never results: ``map`` returns results in job order whatever order they finish in.
@@ -6,12 +7,11 @@ never results: ``map`` returns results in job order whatever order they finish i
 
 from __future__ import annotations
 
-import multiprocessing as mp
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from typing import Protocol
 
 from roska.evolution.jobs import JobResult, TrainJob, run_job
+from roska.evolution.workers import WorkerLimits, WorkerPoolExecutor
 
 
 class Executor(Protocol):
@@ -37,27 +37,17 @@ def _run_one_threaded(job: TrainJob) -> JobResult:
     return run_job(job)
 
 
-class LocalPoolExecutor:
-    """A local process pool (``spawn``), one torch thread and one MuJoCo thread per worker.
+class LocalPoolExecutor(WorkerPoolExecutor):
+    """``executor.kind=pool``: ``workers`` isolated worker processes at once, one torch and one
+    MuJoCo thread per job (:class:`~roska.evolution.workers.WorkerPoolExecutor`).
 
     Args:
         workers: number of processes.
+        limits: memory ceiling and stall limits of each worker.
     """
 
-    def __init__(self, workers: int) -> None:
-        if workers < 1:
-            raise ValueError(f"executor.workers must be >= 1, got {workers}")
-        self.workers = workers
-        self._pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
-
-    def map(self, jobs: Sequence[TrainJob]) -> list[JobResult]:
-        import dataclasses
-
-        jobs = [dataclasses.replace(j, mujoco_threads=1, torch_threads=1) for j in jobs]
-        return list(self._pool.map(_run_one_threaded, jobs))
-
-    def close(self) -> None:
-        self._pool.shutdown()
+    def __init__(self, workers: int, limits: WorkerLimits | None = None) -> None:
+        super().__init__(workers, limits, threads=1, force_threads=1)
 
 
 class RayExecutor:
@@ -92,12 +82,16 @@ class RayExecutor:
         pass
 
 
-def make_executor(kind: str, workers: int = 2, address: str | None = None) -> Executor:
-    """``inprocess`` | ``pool`` | ``ray``."""
+def make_executor(
+    kind: str, workers: int = 2, address: str | None = None, limits: WorkerLimits | None = None
+) -> Executor:
+    """``isolated`` | ``pool`` | ``inprocess`` | ``ray`` (see :class:`roska.config.ExecutorConfig`)."""
+    if kind == "isolated":
+        return WorkerPoolExecutor(1, limits)
+    if kind == "pool":
+        return LocalPoolExecutor(workers, limits)
     if kind == "inprocess":
         return InProcessExecutor()
-    if kind == "pool":
-        return LocalPoolExecutor(workers)
     if kind == "ray":
         return RayExecutor(address)
-    raise ValueError(f"executor.kind must be inprocess, pool or ray, got {kind!r}")
+    raise ValueError(f"executor.kind must be isolated, pool, inprocess or ray, got {kind!r}")

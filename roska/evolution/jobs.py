@@ -14,6 +14,7 @@ checks, compile or dry run again, however many alpha trials the job runs.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +64,8 @@ class TrainJob:
         torch_threads: intra-op threads for this job's updates (0: leave as is).
         logger: ``csv`` | ``tensorboard`` | ``both`` | ``none``: torchrl loggers of the job's
             final training phase, under ``out_dir``.
+        reward_max_step_ms: the reward's time limit per env step (``reward.max_step_ms``;
+            0: none).
     """
 
     key: str
@@ -79,9 +82,11 @@ class TrainJob:
     search: SearchPlan | None = None
     torch_threads: int = 0
     logger: str = "none"
+    reward_max_step_ms: float = 0.0
 
 
-def _result_path(job: TrainJob) -> Path:
+def result_path(job: TrainJob) -> Path:
+    """Where ``job``'s :class:`~roska.records.JobResult` is stored."""
     return Path(job.out_dir) / "result.json"
 
 
@@ -91,22 +96,38 @@ def load_result(job: TrainJob) -> JobResult | None:
     Raises:
         RecordError: the stored result is unreadable or of another schema version.
     """
-    p = _result_path(job)
+    p = result_path(job)
     return JobResult.load(p) if p.exists() else None
 
 
-def run_job(job: TrainJob) -> JobResult:
+def run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> JobResult:
     """Run ``job`` (or load its stored result) and return its result.
 
     The whole job runs with ``job.torch_threads`` intra-op threads (0: as the process has it):
     some of torch's CPU kernels round differently with another thread count, so bitwise equal
     results across executors need the same count (the process pool uses 1).
+
+    Args:
+        job: the job.
+        progress: called with each epoch's wall seconds after every epoch the job trains
+            (alpha trials included): the worker pool's heartbeat.
     """
     done = load_result(job)
     if done is not None:
         return done
     with torch_threads(job.torch_threads):
-        return _run_job(job)
+        return _run_job(job, progress)
+
+
+#: exceptions that are the machine's or the run's, not the candidate's: retried on resume
+INFRASTRUCTURE_ERRORS: tuple[type[BaseException], ...] = (MemoryError, OSError, KeyboardInterrupt)
+
+
+def fault_of(err: BaseException) -> str:
+    """``"infrastructure"`` for an error of the machine or the run (out of memory outside the
+    reward, a full disk, an interrupt), ``"candidate"`` for anything else a job raises (its
+    reward's code, a search where every alpha failed, a bad start state)."""
+    return "infrastructure" if isinstance(err, INFRASTRUCTURE_ERRORS) else "candidate"
 
 
 def _code_reward(job: TrainJob) -> Any:
@@ -118,14 +139,15 @@ def _code_reward(job: TrainJob) -> Any:
     return load_checked_reward(job.reward.check, job.card.reward_state_spec)
 
 
-def _run_job(job: TrainJob) -> JobResult:
+def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> JobResult:
     out = Path(job.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     records: list[dict[str, Any]] = []
     search_rec = None
     epochs = frames = 0
-    status, reason = "ok", ""
+    status, reason, fault = "ok", "", ""
     trainer = None
+    on_epoch = None if progress is None else (lambda rec: progress(rec.wall_s))
     try:
         code_reward = _code_reward(job)
 
@@ -138,7 +160,10 @@ def _run_job(job: TrainJob) -> JobResult:
                 **job.task.kwargs,
             )
             reward = code_reward if code_reward is not None else builtin_reward(job.reward.name, task)
-            return PPOTrainer(task, reward, job.ppo, seed=job.seed, logger=logger)
+            return PPOTrainer(
+                task, reward, job.ppo, seed=job.seed, logger=logger, on_epoch=on_epoch,
+                reward_max_step_ms=job.reward_max_step_ms,
+            )
 
         start = torch.load(job.start_state, weights_only=False) if job.start_state else None
         if job.search is not None:
@@ -168,12 +193,12 @@ def _run_job(job: TrainJob) -> JobResult:
             recs = trainer.learn(job.epochs)
         except TrainingFailed as err:
             recs = err.records
-            status, reason = "failed", err.reason
+            status, reason, fault = "failed", err.reason, "candidate"
         records += [r.to_dict() for r in recs]
         epochs += len(recs)
         frames += len(recs) * fpe
     except Exception as err:  # a search where every alpha failed, a reward that won't load
-        status, reason = "failed", f"{type(err).__name__}: {err}"
+        status, reason, fault = "failed", f"{type(err).__name__}: {err}", fault_of(err)
         if search_rec is None and hasattr(err, "trials"):
             trials = list(err.trials)
             epochs += sum(t.epochs for t in trials)
@@ -185,8 +210,8 @@ def _run_job(job: TrainJob) -> JobResult:
     if trainer is not None:
         trainer.close()
     result = JobResult(
-        key=job.key, status=status, reason=reason, records=records, search=search_rec,
+        key=job.key, status=status, reason=reason, fault=fault, records=records, search=search_rec,
         state_path=state_path, epochs=epochs, frames=frames,
     )
-    result.save(_result_path(job))
+    result.save(result_path(job))
     return result

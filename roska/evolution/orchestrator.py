@@ -8,8 +8,9 @@ never asks for a method by name. Batch by batch:
    last winner's), or, for a row that does not revise, train ``R_best`` again. Every reply is
    checked, compiled and dry-run once; what passed travels to the jobs as a check record.
 2. **Policies.** Each accepted reward trains one policy through the executor: from scratch for
-   ``first`` epochs (batch 0, or rows that do not evolve), or evolved from ``theta_best`` by the
-   row's alpha search (``search_epochs`` per evaluation, then ``post``).
+   ``first`` epochs (batch 0, or rows that do not evolve; a baseline's ``epochs`` when set), or
+   evolved from ``theta_best`` by the row's alpha search (``search_epochs`` per evaluation, then
+   ``post``).
 3. **Selection.** The batch's best candidate trains ``extend_first``/``extend`` more and replaces
    ``theta_best`` only if its V beats ``V(theta_best)``. With the dynamic population, a batch
    that does not is another population of the same DP-round (same feedback, same ``theta_0``).
@@ -19,12 +20,22 @@ for an evolved candidate, the best alpha's evaluation epochs, its post-training 
 batch's winner, its extension. Everything is written under the run directory as it happens,
 through :mod:`roska.records`; running again on the same directory loads what is done (LLM
 replies, check records, job results) and continues.
+
+A run holds its directory's lock (:class:`~roska.rundir.RunLock`) while it runs. Every trained
+state's SHA-256 is recorded in its job's result when the result comes back, and verified
+before the state is used: a stored result whose state is missing or damaged, whose
+``result.json`` does not parse, or that failed through no fault of its candidate
+(``fault == "infrastructure"``) is trained again (jobs are seeded by their key, so it trains
+the same); a state that changes while the run uses it is a :class:`CheckpointError`. A batch
+whose rewards all fail their checks for good stops the run with a summary of the best so far
+(``status: stopped``); resuming asks that batch afresh.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import shutil
 import time
 import zlib
@@ -49,7 +60,9 @@ from roska.records import (
     BestRecord,
     CandidateRecord,
     CandidatesFile,
+    CorruptRecord,
     EvalRecord,
+    GaveUpRecord,
     JobResult,
     LLMUsage,
     RecordError,
@@ -66,11 +79,45 @@ from roska.reward.pipeline import (
     reward_from_reply,
     sample_reward_state,
 )
+from roska.rl.checkpoint import ACTOR_FILE, policy_meta, save_policy
 from roska.rl.evaluate import evaluate_policy
+from roska.rundir import RunDirError, RunLock, config_diff, load_saved_config
+
+log = logging.getLogger(__name__)
 
 
 class RoundFailed(RuntimeError):
     """Every candidate of a batch failed, also after the bounded re-asks."""
+
+
+class RunStopped(RoundFailed):
+    """A later batch failed for good; ``summary`` (also in ``summary.json``) is of the best so far."""
+
+    def __init__(self, message: str, summary: Summary) -> None:
+        super().__init__(message)
+        self.summary = summary
+
+
+class CheckpointError(RecordError):
+    """A trained state (``state.pt``) is not the one its job recorded; names it and what to do."""
+
+
+def verify_state(path: str, digest: str) -> None:
+    """Raise :class:`CheckpointError` unless ``path``'s SHA-256 is ``digest`` (empty: unknown)."""
+    if not digest:
+        return
+    job_dir = Path(path).parent
+    if not Path(path).is_file():
+        raise CheckpointError(
+            f"{path}: the trained state is missing; delete {job_dir} and resume the run to "
+            "train that job again"
+        )
+    if sha256_file(path) != digest:
+        raise CheckpointError(
+            f"{path}: the trained state is damaged (its SHA-256 differs from the one recorded "
+            f"when it was trained: truncated or altered); delete {job_dir} and resume the run to "
+            "train that job again"
+        )
 
 
 def job_seed(seed: int, key: str) -> int:
@@ -90,6 +137,7 @@ class Best:
     score: float
     batch: int
     lineage: int = 0  # epochs this policy trained in sequence, from its from-scratch start
+    state_sha256: str = ""  # SHA-256 of state_path, verified before every use
 
 
 class CoEvolution:
@@ -136,6 +184,7 @@ class CoEvolution:
         self.llm_usage = LLMUsage()
         self.best_history: list[BestEntry] = []
         self.extra_epochs = self.extra_frames = 0
+        self._digests: dict[str, str] = {}  # state path -> SHA-256 recorded in its result
 
     # -- helpers -----------------------------------------------------------------------------
     def _dry_state(self):
@@ -153,6 +202,7 @@ class CoEvolution:
             mujoco_threads=c.mujoco_threads, reward=reward, seed=job_seed(c.seed, key),
             epochs=epochs, out_dir=str(self.run_dir / "jobs" / key), card=self.card,
             start_state=start, search=search, torch_threads=c.ppo.update_threads,
+            reward_max_step_ms=c.reward.max_step_ms,
             logger=c.logger,
         )
 
@@ -165,7 +215,11 @@ class CoEvolution:
             try:
                 replies = [Reply.from_dict(r) for r in json.loads(stored.read_text())]
             except (ValueError, TypeError, KeyError) as err:
-                raise RecordError(f"{stored}: unreadable ({type(err).__name__}: {err})") from None
+                raise CorruptRecord(
+                    f"{stored}: unreadable ({type(err).__name__}: {err}); restore it, or delete "
+                    f"{bdir} to ask the designer again (new replies: the run then differs from "
+                    "the one that was interrupted)"
+                ) from None
         else:
             kwargs: dict[str, Any] = {}
             if error is not None:
@@ -220,19 +274,40 @@ class CoEvolution:
                                            code_path=str(code) if code.exists() else None))
         return out
 
+    def _given_up(self, batch: int) -> int:
+        """Asks of ``batch`` that an earlier run replayed or made before it gave up (0: none)."""
+        marker = self.run_dir / "rounds" / f"b{batch:02d}" / "gave_up.json"
+        if not marker.exists():
+            return 0
+        try:
+            return GaveUpRecord.load(marker).attempts
+        except CorruptRecord:  # count the stored asks instead
+            n = 0
+            while (marker.parent / f"ask{n}" / "replies.json").exists():
+                n += 1
+            return n
+
     def _designed(self, batch: int, feedback: Best | None) -> list[CandidateRecord]:
-        """Ask and compile; a batch whose replies all fail to compile is asked again (bounded)."""
+        """Ask and compile; a batch whose replies all fail to compile is asked again (bounded).
+
+        The bound is per run: a batch an earlier run gave up on replays its stored asks, then
+        is asked afresh as many times again (the stored failures are not the last word).
+        """
         error = None
-        for attempt in range(self.max_reasks + 1):
+        limit = self._given_up(batch) + self.max_reasks + 1
+        for attempt in range(limit):
             cands = self._compile(batch, attempt, self._ask(batch, attempt, feedback, error))
             if any(c.status == "ok" for c in cands):
                 return cands
             self.candidates += cands
             error = cands[0]
-        raise RoundFailed(
-            f"batch {batch}: all {self.samples} rewards failed their checks "
-            f"{self.max_reasks + 1} times; last error: {error.error if error else '?'}"
+        message = (
+            f"batch {batch}: all {self.samples} rewards failed their checks {limit} times; "
+            f"last error: {error.error if error else '?'}"
         )
+        GaveUpRecord(batch=batch, attempts=limit, reason=message).save(
+            self.run_dir / "rounds" / f"b{batch:02d}" / "gave_up.json")
+        raise RoundFailed(message)
 
     def _same_reward(self, batch: int, reward: RewardSpec, code_path: str | None,
                      stem: str) -> list[CandidateRecord]:
@@ -250,8 +325,74 @@ class CoEvolution:
             return self._same_reward(batch, RewardSpec("builtin", m.rewards), None, m.rewards)
         return self._designed(batch, feedback)
 
-    def _train(self, cands: list[CandidateRecord], jobs: list[TrainJob]) -> list[JobResult]:
+    # -- jobs: stored results verified, trained states sealed ---------------------------------
+    def _map(self, jobs: list[TrainJob]) -> list[JobResult]:
+        """Run ``jobs`` on the executor: stored results checked first, every state's hash kept."""
+        for j in jobs:
+            self._prepare(j)
         results = self.executor.map(jobs)
+        for j, r in zip(jobs, results, strict=True):
+            self._seal(j, r)
+        return results
+
+    def _prepare(self, job: TrainJob) -> None:
+        """Before ``job`` runs: a stored result that is not to be trusted goes (it trains again);
+        its start state must be the one recorded."""
+        path = Path(job.out_dir) / "result.json"
+        if path.exists():
+            why = None
+            try:
+                stored = JobResult.load(path)
+            except CorruptRecord as err:
+                why = str(err)
+            else:
+                if stored.status == "failed" and stored.fault == "infrastructure":
+                    why = f"its stored failure was not the candidate's ({stored.reason})"
+                elif stored.status == "ok" and stored.state_path:
+                    why = self._stored_state(stored, path)
+            if why is not None:
+                log.warning("job %s: %s; training it again", job.key, why)
+                shutil.rmtree(job.out_dir)
+        if job.start_state:
+            verify_state(job.start_state, self._digests.get(str(job.start_state), ""))
+
+    def _stored_state(self, stored: JobResult, path: Path) -> str | None:
+        """Why a stored ok result's state is not usable (``None``: it is; its hash is kept)."""
+        state = stored.state_path
+        assert state is not None
+        if not Path(state).is_file():
+            return f"its trained state {state} is missing"
+        digest = sha256_file(state)
+        if stored.state_sha256:
+            if digest != stored.state_sha256:
+                return (f"its trained state {state} is damaged (SHA-256 differs from its "
+                        "result.json: truncated or altered)")
+        else:  # stored before its hash was recorded: it must at least load
+            try:
+                torch.load(state, weights_only=False)
+            except Exception as err:  # noqa: BLE001 - any unreadable state is retrained
+                return f"its trained state {state} does not load ({type(err).__name__})"
+            stored.state_sha256 = digest
+            stored.save(path)
+        self._digests[str(state)] = digest
+        return None
+
+    def _seal(self, job: TrainJob, r: JobResult) -> None:
+        """Record the SHA-256 of a returned result's state (in ``result.json`` too)."""
+        if r.status != "ok" or not r.state_path:
+            return
+        if not r.state_sha256:
+            if not Path(r.state_path).is_file():
+                raise CheckpointError(
+                    f"{r.state_path}: job {job.key} reported this trained state, which is not "
+                    f"there; delete {job.out_dir} and resume the run to train it again"
+                )
+            r.state_sha256 = sha256_file(r.state_path)
+            r.save(Path(job.out_dir) / "result.json")
+        self._digests[str(r.state_path)] = r.state_sha256
+
+    def _train(self, cands: list[CandidateRecord], jobs: list[TrainJob]) -> list[JobResult]:
+        results = self._map(jobs)
         for c, j, r in zip(cands, jobs, results, strict=True):
             c.job, c.epochs, c.frames, c.search = j.key, r.epochs, r.frames, r.search
             if r.status == "ok":
@@ -266,16 +407,16 @@ class CoEvolution:
         """Train the winner ``epochs`` more (``epochs == 0``: take it as it is)."""
         assert winner.reward is not None and result.state_path is not None
         records = list(result.records)
-        state = result.state_path
+        state, digest = result.state_path, result.state_sha256
         if epochs > 0:
-            ext = self.executor.map([self._job(key, winner.reward, epochs, start=state)])[0]
+            ext = self._map([self._job(key, winner.reward, epochs, start=state)])[0]
             self._account(ext)
             if ext.status == "ok" and ext.state_path is not None:
                 records += ext.records
-                state = ext.state_path
+                state, digest = ext.state_path, ext.state_sha256
         code = Path(winner.code_path).read_text() if winner.code_path else ""
         return Best(state, winner.reward, winner.code_path, code, records, mts(records),
-                    winner.batch)
+                    winner.batch, state_sha256=digest)
 
     def _account(self, r: JobResult) -> None:
         self.extra_epochs += r.epochs
@@ -289,7 +430,7 @@ class CoEvolution:
             assert x.reward is not None
             key = f"b{batch:02d}_{x.name}"
             if not (m.evolve and best is not None):
-                jobs.append(self._job(key, x.reward, b(m.first)))
+                jobs.append(self._job(key, x.reward, m.first_epochs(self.cfg.scale)))
             elif m.search == "none":
                 jobs.append(self._job(key, x.reward, b(m.post), start=best.state_path))
             else:
@@ -301,7 +442,33 @@ class CoEvolution:
 
     # -- the loop ------------------------------------------------------------------------------
     def run(self) -> Summary:
-        """Run (or resume) the schedule; returns the summary (also in ``summary.json``)."""
+        """Run (or resume) the schedule; returns the summary (also in ``summary.json``).
+
+        Holds the run directory's lock throughout.
+
+        Raises:
+            RunLocked: another process runs in this directory.
+            RunDirError: the directory's ``config.yaml`` is of another experiment.
+            RunStopped: a later batch failed for good (``summary.json`` is of the best so far,
+                ``status: stopped``).
+            RoundFailed: batch 0 failed for good, or no candidate ever trained.
+        """
+        with RunLock(self.run_dir):
+            self._check_config()
+            return self._run()
+
+    def _check_config(self) -> None:
+        saved = self.run_dir / "config.yaml"
+        if not saved.exists():
+            return
+        diff = config_diff(load_saved_config(self.run_dir), self.cfg)
+        if diff:
+            raise RunDirError(
+                f"{self.run_dir} holds a run of another config (config.yaml), which differs in: "
+                f"{'; '.join(diff)}"
+            )
+
+    def _run(self) -> Summary:
         m, b = self.method, self.cfg.scale.budget
         t0 = time.perf_counter()
         self.extra_epochs = self.extra_frames = 0
@@ -310,7 +477,18 @@ class CoEvolution:
         dp_round = 0
         batches: list[BatchRecord] = []
         for batch in range(self.rounds):
-            cands = self._batch_candidates(batch, best, feedback)
+            try:
+                cands = self._batch_candidates(batch, best, feedback)
+            except RoundFailed as err:
+                if best is None:
+                    raise
+                summary = self._finish(batches, best, t0, status="stopped", stop_reason=str(err))
+                raise RunStopped(
+                    f"{err}. The run stopped after {len(batches)} of {self.rounds} batches; "
+                    f"{self.run_dir / 'summary.json'} is of the best so far (batch {best.batch}, "
+                    f"V = {best.score:.4f}); resume the run to ask batch {batch} afresh",
+                    summary,
+                ) from None
             ok = [x for x in cands if x.status == "ok"]
             results = self._train(ok, self._jobs_for(batch, ok, best, dp_round))
             self.candidates += cands
@@ -365,11 +543,23 @@ class CoEvolution:
         if best is not None:
             bdir = self.run_dir / "best"
             bdir.mkdir(exist_ok=True)
+            verify_state(best.state_path, best.state_sha256)
             shutil.copyfile(best.state_path, bdir / "policy.pt")
+            verify_state(str(bdir / "policy.pt"), best.state_sha256)
+            self._save_actor(bdir)
             if best.code_path:
                 shutil.copyfile(best.code_path, bdir / "reward.py")
             BestRecord(score=best.score, batch=best.batch, reward=best.reward,
                        code_path=best.code_path).save(bdir / "best.json")
+
+    def _save_actor(self, bdir: Path) -> None:
+        """``best/actor.pt``: the best policy as a self-describing file (task, kwargs,
+        architecture, observation statistics; no optimiser or per-copy state), for
+        ``python -m roska.play``/``roska.export`` and any ``num_envs``."""
+        c, card = self.cfg, self.card
+        meta = policy_meta(c.task.name, dict(c.task.kwargs), c.ppo, card.observation_dim,
+                           card.action_dim, description=card.description)
+        save_policy(bdir / ACTOR_FILE, torch.load(bdir / "policy.pt", weights_only=False), meta)
 
     def totals(self) -> tuple[int, int]:
         """Exact TTS: epochs and frames of every job (searches, post-training, extensions)."""
@@ -389,6 +579,7 @@ class CoEvolution:
             return None
         path = self.run_dir / "best" / "eval.json"
         ckpt = self.run_dir / "best" / "policy.pt"
+        verify_state(str(ckpt), best.state_sha256)
         digest = sha256_file(ckpt)
         if path.exists():
             try:
@@ -411,13 +602,14 @@ class CoEvolution:
         if e.retrain_seeds:
             keys = [f"retrain_s{i}" for i in range(e.retrain_seeds)]
             jobs = [self._job(k, best.reward, c.scale.epochs_eureka) for k in keys]
-            results = self.executor.map(jobs)
+            results = self._map(jobs)
             rec.retrain_jobs = keys
             rec.retrain_mts = [r.mts if r.status == "ok" else float("nan") for r in results]
         rec.save(path)
         return rec
 
-    def _finish(self, batches: list[BatchRecord], best: Best, t0: float) -> Summary:
+    def _finish(self, batches: list[BatchRecord], best: Best, t0: float,
+                status: str = "finished", stop_reason: str = "") -> Summary:
         epochs, frames = self.totals()
         c = self.cfg
         ev = self.evaluate(best)
@@ -442,6 +634,8 @@ class CoEvolution:
             best_history=self.best_history,
             llm=self.llm_usage,
             wall_s=time.perf_counter() - t0,
+            status=status,
+            stop_reason=stop_reason,
         )
         summary.label = c.method.label()
         if ev is not None and ev.episodes:

@@ -9,7 +9,7 @@ from roska.config import LLMConfig
 from roska.llm.base import LLMConfigError, RewardDesigner
 
 #: providers :func:`make_designer` knows
-PROVIDERS = ("offline", "litellm")
+PROVIDERS = ("offline", "litellm", "files")
 
 
 def cache_dir_for(cfg: LLMConfig, run_dir: str | Path | None) -> Path | None:
@@ -37,6 +37,9 @@ def make_designer(
     * ``provider: offline`` -> :class:`~roska.llm.offline.OfflineDesigner` (seeded with ``seed``,
       moving as ``cfg.drift`` says, remembering the designs stored under ``run_dir``); it does
       not depend on the method: every method gets the same designer;
+    * ``provider: files`` -> :class:`~roska.llm.files.FileDesigner`: the ``*.md`` replies and
+      ``*.py`` reward files of ``cfg.path``, in name order, ``K`` per request, cycling (it
+      starts where the run's stored replies under ``run_dir`` leave off);
     * ``provider: litellm`` -> :class:`~roska.llm.litellm_client.LiteLLMClient` for
       ``cfg.model``, wrapped by :class:`~roska.llm.cache.CachedDesigner` when a cache directory
       is known (see :func:`cache_dir_for`) and ``cfg.cache`` is on. With ``cfg.replay`` the
@@ -56,8 +59,9 @@ def make_designer(
         RewardDesigner: the designer.
 
     Raises:
-        LLMConfigError: unknown provider, replay without a cache directory, or an
-            ``llm.drift`` outside [0, 1].
+        LLMConfigError: unknown provider, replay without a cache directory, an
+            ``llm.drift`` outside [0, 1], or (``files``) an ``llm.path`` that is empty, not a
+            directory or without ``*.md``/``*.py`` files.
         MissingAPIKeyError: the provider's key is not set.
     """
     provider = (cfg.provider or "").strip().lower()
@@ -68,6 +72,10 @@ def make_designer(
             return OfflineDesigner(seed=seed, drift=getattr(cfg, "drift", 0.3), run_dir=run_dir)
         except ValueError as err:
             raise LLMConfigError(str(err)) from None
+    if provider == "files":
+        from roska.llm.files import FileDesigner
+
+        return FileDesigner(getattr(cfg, "path", ""), run_dir=run_dir)
     if provider == "litellm":
         from roska.llm.cache import CachedDesigner, ResponseCache
 

@@ -18,9 +18,11 @@ from typing import Any
 
 from roska.records import BatchRecord, JobResult, RecordError, RoundsFile, Summary
 
-#: Row order of the tables (the paper's Table 1 order); other methods follow, sorted.
-METHOD_ORDER = ("sparse", "human", "eureka", "roska_u", "roska_fixed", "roska_frozen",
-                "roska_tts056", "roska_tts074", "roska")
+#: Row order of the tables (the paper's Table 1 order, the budget-matched baselines after the
+#: paper's); other methods follow, sorted.
+METHOD_ORDER = ("sparse", "human", "sparse_seq", "human_seq", "sparse_tts", "human_tts",
+                "eureka", "roska_u", "roska_fixed", "roska_frozen", "roska_tts056",
+                "roska_tts074", "roska")
 #: Column order of the tables (the paper's Table 1 order); other tasks follow, sorted.
 TASK_ORDER = (
     "ant",
@@ -132,9 +134,10 @@ class Run:
     def resolve(self, path: str | None) -> Path | None:
         """Where a path recorded by the run is now.
 
-        Runs record absolute paths; a run directory that was moved or copied keeps the old ones.
-        The longest tail of ``path`` that exists under :attr:`path` wins (so a copy reads its own
-        files, not the original's); else ``path`` itself if it exists; else ``None``.
+        Runs record paths relative to their directory (read back under it); older runs recorded
+        absolute paths, which a moved or copied run directory keeps. The longest tail of ``path``
+        that exists under :attr:`path` wins (so a copy reads its own files, not the
+        original's); else ``path`` itself if it exists; else ``None``.
         """
         if not path:
             return None

@@ -62,6 +62,7 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 
+from roska.procs import die_with_parent
 from roska.reward import errors
 from roska.reward.errors import (
     CompileError,
@@ -71,6 +72,7 @@ from roska.reward.errors import (
     RewardTimeoutError,
 )
 from roska.reward.sandbox import (
+    RewardSignature,
     check_source,
     implicit_names,
     is_script_decorator,
@@ -83,6 +85,10 @@ if TYPE_CHECKING:
 
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 _MAX_FEEDBACK = 3000
+_TOO_DEEP = (
+    "an expression is nested too deeply (RecursionError): split long expressions, such as a sum "
+    "of many terms, into several statements"
+)
 
 
 def check_name(name: str) -> None:
@@ -271,6 +277,8 @@ def _load_module(path: Path, module_name: str, preset: Mapping[str, Any], name: 
                 line = tb.tb_lineno
             tb = tb.tb_next
         where = f" at line {line}" if line else ""
+        if isinstance(err, RecursionError):
+            raise CompileError(f"Importing the code failed{where}: {_TOO_DEEP}.", line=line) from None
         raise CompileError(
             f"Importing the code failed{where}: {type(err).__name__}: "
             f"{_clean(str(err), path, name)}",
@@ -313,11 +321,26 @@ def compile_reward(
 
     Raises:
         RewardSyntaxError, UnsafeCodeError, SignatureError: from the static checks.
-        CompileError: importing the module or compiling the function failed.
+        CompileError: importing the module or compiling the function failed (also on a
+            ``RecursionError`` anywhere in compiling).
         ValueError: ``name`` is not a plain file stem.
     """
     check_name(name)
     sig = check_source(source, spec, function_name)
+    try:
+        return _compile_checked(source, spec, workdir, name, sig)
+    except RecursionError:
+        raise CompileError(f"Compiling the code failed: {_TOO_DEEP}.") from None
+
+
+def _compile_checked(
+    source: str,
+    spec: Mapping[str, FieldSpec],
+    workdir: str | os.PathLike[str],
+    name: str,
+    sig: RewardSignature,
+) -> CompiledReward:
+    """:func:`compile_reward` once the static checks passed."""
     tree = parse_source(source)
     _check_global_reads(tree)
     workdir = Path(workdir)
@@ -331,6 +354,11 @@ def compile_reward(
     module = _load_module(path, module_name, preset, name)
     try:
         fn = script_function(getattr(module, sig.function_name))
+    except RecursionError:  # TorchScript's frontend walks the code recursively
+        sys.modules.pop(module_name, None)
+        raise CompileError(
+            f"TorchScript could not compile `{sig.function_name}`: {_TOO_DEEP}."
+        ) from None
     except Exception as err:
         sys.modules.pop(module_name, None)
         text = _clean(str(err), path, name)
@@ -409,6 +437,11 @@ def _same(a: Any, b: Any) -> bool:
 def _call(reward: Callable[[Mapping[str, Any]], Any], state: Mapping[str, Any], what: str) -> Any:
     try:
         return reward(state)
+    except RecursionError:
+        raise DryRunError(
+            f"The reward raised RecursionError when called on {what}: it recursed or nested "
+            "too deeply; compute it with plain, vectorised tensor operations."
+        ) from None
     except Exception as err:
         text = _clean(str(err), getattr(reward, "path", None), getattr(reward, "name", "reward"))
         raise DryRunError(
@@ -519,10 +552,22 @@ def _limit_memory(memory_limit_mb: float) -> None:
         pass  # no limit rather than no dry run
 
 
+def _recursion_result() -> tuple[Any, ...]:
+    """The dry run's answer when checking a reward's output ran out of stack."""
+    return (
+        "error",
+        "DryRunError",
+        "The dry run of the reward failed: its output is nested too deeply (RecursionError); "
+        "return (total_reward [N], {term_name: term [N]}) of plain tensors.",
+        None,
+    )
+
+
 def _in_child(job: Callable[[], DryRunReport], timeout_s: float, memory_limit_mb: float) -> Any:
     """Run ``job`` in a forked child; ``("ok", report)`` or ``("error", class, feedback, line)``,
     or ``None`` on timeout."""
     r, w = os.pipe()
+    parent = os.getpid()
     with warnings.catch_warnings():
         # Python >= 3.12 warns about fork() in a multi-threaded process: see the module docstring.
         warnings.simplefilter("ignore", DeprecationWarning)
@@ -530,6 +575,7 @@ def _in_child(job: Callable[[], DryRunReport], timeout_s: float, memory_limit_mb
     if pid == 0:  # the child: never returns, never runs the parent's exit handlers
         code = 0
         try:
+            die_with_parent(parent)  # a run killed with -9 mid-dry-run leaves no child spinning
             os.close(r)
             # TorchScript optimises at the first calls and warns about what it sees; the parent
             # gets the verdict, so the child stays quiet.
@@ -541,6 +587,8 @@ def _in_child(job: Callable[[], DryRunReport], timeout_s: float, memory_limit_mb
                 result: tuple[Any, ...] = ("ok", job())
             except RewardError as err:
                 result = ("error", type(err).__name__, err.feedback, err.line)
+            except RecursionError:
+                result = _recursion_result()
             except BaseException as err:  # noqa: BLE001 - reported to the parent
                 result = ("internal", f"{type(err).__name__}: {err}")
             data = pickle.dumps(result)
@@ -599,6 +647,8 @@ def _in_thread(job: Callable[[], DryRunReport], timeout_s: float) -> Any:
             box["result"] = ("ok", job())
         except RewardError as err:
             box["result"] = ("error", type(err).__name__, err.feedback, err.line)
+        except RecursionError:
+            box["result"] = _recursion_result()
         except BaseException as err:  # noqa: BLE001
             box["result"] = ("internal", f"{type(err).__name__}: {err}")
 
@@ -635,7 +685,8 @@ def dry_run(
 
     Raises:
         DryRunError: the reward raised, returned the wrong type/shape/dtype, modified its
-            inputs, or crashed the child process.
+            inputs, or crashed the child process; also a ``RecursionError`` while checking its
+            output.
         NonFiniteError: NaN or inf in the total or a term.
         RewardTimeoutError: no answer within ``timeout_s``.
     """

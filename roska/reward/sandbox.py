@@ -20,7 +20,9 @@ bodies never run as Python. The checks below therefore restrict
   - no dunder names or attributes (``__class__``, ``__import__``, ``__builtins__``...), and no
     attribute with a leading underscore at all (``torch._C``, ``x._version``, ``torch._dynamo``):
     private APIs are where the escape hatches live, and no reward needs one;
-  - no builtins that reach the interpreter or the outside (:data:`FORBIDDEN_BUILTINS`);
+  - no builtins that reach the interpreter or the outside (:data:`FORBIDDEN_BUILTINS`), and no
+    ``print``: a reward runs at every env step, and TorchScript compiles ``print`` into a real
+    output op;
   - a denylist of torch modules and functions that reach files, processes, the network, native
     code or global state (:data:`DENIED_TORCH_APIS`, plus any ``torch.set_*``). A denylist (rather
     than an allowlist of tensor functions) keeps the whole math surface of torch available to the
@@ -28,11 +30,23 @@ bodies never run as Python. The checks below therefore restrict
     what it leaves open is pure tensor computation. Dotted names are followed through the real
     modules (without running anything), because modules re-export others: ``torch.os`` is
     :mod:`os` and ``F.torch.load`` is ``torch.load``; every module on the way must be allowed;
+  - no API that reaches memory unchecked, as an attribute of anything (a tensor method or a
+    torch function: :data:`FORBIDDEN_ATTRIBUTES`, :func:`attribute_problem`): raw storage and
+    pointers (``storage``, ``data_ptr``, ``from_file``, ``frombuffer``, dlpack), arbitrary
+    strides (``as_strided*``, ``empty_strided``, ``set_``), in-place resizing (``resize_``...),
+    ``segment_reduce`` (its ``unsafe=True``), and sparse tensors (any name containing
+    ``sparse``: torch builds them without checking their indices, so they can write out of
+    bounds);
   - no ``class``, ``global``, ``nonlocal``; no decorator but ``@torch.jit.script`` (which the
     compile step applies itself: it is commented out in the module file);
   - no ``while`` loops. A vectorised reward never needs one, and an unbounded ``while`` is the
     easiest way to hang training at every env step. ``for`` loops (over ``range``, lists, dicts)
-    stay allowed; a slow one is caught by the dry run's time bound.
+    stay allowed; a slow one is caught by the dry run's time bound;
+  - no nesting deeper than :data:`MAX_NESTING` levels (a sum of a hundred terms in one
+    expression): the checks below and TorchScript's compiler walk the code recursively.
+
+The checks themselves never raise anything but a :class:`~roska.reward.errors.RewardError`:
+a ``RecursionError`` or any unexpected exception while checking rejects the candidate, naming it.
 
 The last check is the signature: the reward function's parameters must be names of the task's
 reward-input state (:attr:`roska.envs.base.BatchedTask.reward_state_spec`), annotated as
@@ -51,14 +65,16 @@ import ast
 import builtins
 import dataclasses
 import difflib
+import functools
 import importlib
 import inspect
+import logging
 import sys
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from types import ModuleType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
-from roska.reward.errors import RewardSyntaxError, SignatureError, UnsafeCodeError
+from roska.reward.errors import RewardError, RewardSyntaxError, SignatureError, UnsafeCodeError
 
 if TYPE_CHECKING:
     from roska.envs.base import FieldSpec
@@ -72,6 +88,9 @@ DENIED_TORCH_APIS: tuple[str, ...] = (
     "torch.save",
     "torch.load",
     "torch.from_file",
+    "torch.get_file_path",
+    "torch.import_ir_module",  # loads TorchScript from a file or a buffer
+    "torch.import_ir_module_from_buffer",
     "torch.serialization",
     "torch.storage",
     "torch.Storage",
@@ -96,7 +115,10 @@ DENIED_TORCH_APIS: tuple[str, ...] = (
     # processes, threads, devices, the network
     "torch.distributed",
     "torch.multiprocessing",
+    "torch.prepare_multiprocessing_environment",
     "torch.futures",
+    "torch.fork",  # TorchScript's asynchronous tasks (torch.jit.fork, under another name)
+    "torch.wait",
     "torch.cuda",
     "torch.backends",
     "torch.mps",
@@ -125,7 +147,7 @@ ALLOWED_TORCH_APIS: tuple[str, ...] = (
     "torch.jit.is_scripting",
 )
 
-#: builtins that reach the interpreter, the file system or the user
+#: builtins that reach the interpreter, the file system, the user or the output
 FORBIDDEN_BUILTINS: frozenset[str] = frozenset(
     {
         "__import__",
@@ -144,6 +166,7 @@ FORBIDDEN_BUILTINS: frozenset[str] = frozenset(
         "locals",
         "memoryview",
         "open",
+        "print",
         "quit",
         "setattr",
         "super",
@@ -151,10 +174,78 @@ FORBIDDEN_BUILTINS: frozenset[str] = frozenset(
     }
 )
 
-#: attribute names refused on any object (tensor storage and file mapping)
-FORBIDDEN_ATTRIBUTES: frozenset[str] = frozenset(
-    {"from_file", "storage", "untyped_storage", "share_memory_", "data_ptr"}
+_RAW_MEMORY = (
+    "it reaches a tensor's raw memory (its storage, a pointer, shared or mapped memory, an "
+    "outside buffer), which torch does not check"
 )
+_STRIDES = (
+    "it views memory with any sizes, strides and offset, unchecked against the tensor's "
+    "memory, so it can read or write out of bounds"
+)
+_RESIZE = (
+    "it resizes a tensor's memory in place: new elements are uninitialised memory, and views "
+    "of the tensor are left pointing at memory it may no longer own"
+)
+_SPARSE = (
+    "sparse tensors are built without checking their indices (torch skips the check by "
+    "default), so operations on them can read or write out of bounds; use dense tensors"
+)
+
+#: attribute names refused on any object, as tensor methods and as torch functions alike
+#: (``x.as_strided(...)``, ``torch.as_strided(...)``, ``from torch import as_strided``): APIs
+#: that reach memory unchecked (name -> why); see also :func:`attribute_problem`
+FORBIDDEN_ATTRIBUTES: dict[str, str] = {
+    # raw memory, files, outside buffers
+    "from_file": _RAW_MEMORY,
+    "frombuffer": _RAW_MEMORY,
+    "from_dlpack": _RAW_MEMORY,
+    "to_dlpack": _RAW_MEMORY,
+    "storage": _RAW_MEMORY,
+    "untyped_storage": _RAW_MEMORY,
+    "share_memory_": _RAW_MEMORY,
+    "data_ptr": _RAW_MEMORY,
+    "const_data_ptr": _RAW_MEMORY,
+    # arbitrary strides and offsets
+    "as_strided": _STRIDES,
+    "as_strided_": _STRIDES,
+    "as_strided_copy": _STRIDES,
+    "as_strided_scatter": _STRIDES,
+    "empty_strided": (
+        "it allocates uninitialised memory with any strides (elements may overlap)"
+    ),
+    "new_empty_strided": (
+        "it allocates uninitialised memory with any strides (elements may overlap)"
+    ),
+    "set_": (
+        "it points a tensor at other memory with any offset, sizes and strides, unchecked, "
+        "so it can read or write out of bounds"
+    ),
+    "resize": _RESIZE,
+    "resize_": _RESIZE,
+    "resize_as": _RESIZE,
+    "resize_as_": _RESIZE,
+    # unchecked indices
+    "segment_reduce": (
+        "with unsafe=True it skips the checks of its lengths and offsets, which can then read "
+        "out of bounds"
+    ),
+    # operations only on sparse tensors (names with "sparse" are refused by the rule below)
+    "hspmm": _SPARSE,
+    "smm": _SPARSE,
+    "sspaddmm": _SPARSE,
+}
+
+#: rewards may not print: every print is a real output op in the compiled function
+_PRINT = (
+    "the builtin 'print' is not allowed: a reward must not print (it runs at every env step of "
+    "every env copy, and TorchScript compiles print into a real output op); put what you want "
+    "to see into the dict of reward terms instead"
+)
+
+#: deepest nesting of the syntax tree the checks accept (levels of statements and expressions:
+#: ``a + b + c`` is two levels of ``+``); deeper code is refused before any recursive walk of
+#: it, so neither the checks nor TorchScript's own recursive compiler can run out of stack
+MAX_NESTING = 100
 
 #: names an LLM often uses without importing them; the compile step binds them when the code
 #: uses them and does not bind them itself (name -> dotted path of what they stand for)
@@ -169,6 +260,8 @@ IMPLICIT_NAMES: dict[str, str] = {
 }
 
 _MISSING = object()
+_F = TypeVar("_F", bound=Callable[..., Any])
+log = logging.getLogger(__name__)
 _TENSOR_ANNOTATIONS = frozenset({"torch.Tensor"})
 _FLOAT_ANNOTATIONS = frozenset({"float", "builtins.float"})
 
@@ -188,7 +281,58 @@ class RewardSignature:
     line: int = 0
 
 
+# -- failures of the checks themselves ----------------------------------------------------------
+def _rejects_on_failure(cls: type[RewardError], step: str) -> Callable[[_F], _F]:
+    """Decorate a check so that any exception it raises becomes a ``cls`` rejection.
+
+    A check must answer with a :class:`RewardError` whatever the code is: a ``RecursionError``
+    (code nested more deeply than Python's stack allows) or any unexpected exception rejects the
+    candidate, naming the exception, instead of escaping into the caller (a training loop).
+    Unexpected exceptions are also logged with their traceback: they may be a bug of the checks.
+    """
+
+    def decorate(fn: _F) -> _F:
+        @functools.wraps(fn)
+        def checked(*args: Any, **kwargs: Any) -> Any:
+            try:
+                return fn(*args, **kwargs)
+            except RewardError:
+                raise
+            except RecursionError:
+                raise cls(
+                    f"The code was rejected by {step}: an expression is nested too deeply "
+                    "(RecursionError) for the checks to walk it: split long expressions, such as "
+                    "a sum of many terms, into several statements."
+                ) from None
+            except Exception as err:
+                log.warning("%s raised on a candidate reward", step, exc_info=True)
+                raise cls(
+                    f"The code was rejected by {step}, which failed on it with an unexpected "
+                    f"{type(err).__name__}: {err}. Write the code more simply."
+                ) from None
+
+        return checked  # type: ignore[return-value]
+
+    return decorate
+
+
+def _too_deep(tree: ast.AST) -> int | None:
+    """The line of the first node nested more than :data:`MAX_NESTING` levels deep, or ``None``.
+
+    An explicit walk (no recursion), so it works on code of any depth.
+    """
+    stack: list[tuple[ast.AST, int, int]] = [(tree, 0, 0)]
+    while stack:
+        node, depth, line = stack.pop()
+        line = getattr(node, "lineno", line) or line
+        if depth > MAX_NESTING:
+            return line
+        stack.extend((child, depth + 1, line) for child in ast.iter_child_nodes(node))
+    return None
+
+
 # -- parsing ---------------------------------------------------------------------------------
+@_rejects_on_failure(RewardSyntaxError, "the parser")
 def parse_source(source: str, hint: str = "") -> ast.Module:
     """Parse ``source`` into a module.
 
@@ -214,6 +358,11 @@ def parse_source(source: str, hint: str = "") -> ast.Module:
         raise RewardSyntaxError(feedback, line=line or None) from None
     except ValueError as err:  # e.g. null bytes in the source
         raise RewardSyntaxError(f"The code cannot be parsed: {err}.") from None
+    except RecursionError:  # the parser's own stack: code nested hundreds of levels deep
+        raise RewardSyntaxError(
+            "The code cannot be parsed: an expression is nested too deeply (RecursionError): "
+            "split long expressions, such as a sum of many terms, into several statements."
+        ) from None
 
 
 # -- which function is the reward --------------------------------------------------------------
@@ -381,6 +530,10 @@ def _import_problem(path: str, check_denied: bool = True) -> str | None:
         )
     if any(p.startswith("_") for p in parts):
         return f"'{path}' is a private name (leading underscore)"
+    for p in parts[1:]:
+        why = attribute_problem(p)
+        if why:
+            return why
     return _resolve_problem(path) if check_denied else None
 
 
@@ -413,7 +566,21 @@ def _resolve_problem(path: str) -> str | None:
         else:
             canon = f"{canon}.{seg}"
         obj = None if value is _MISSING else value
-    return _denied(canon)
+    # a function re-exported under another name is judged by its own name too
+    own = getattr(obj, "__name__", None) if callable(obj) else None
+    return _denied(canon) or (attribute_problem(own) if isinstance(own, str) else None)
+
+
+def attribute_problem(name: str) -> str | None:
+    """Why the attribute (tensor method, torch function or module) ``name`` is refused, or ``None``.
+
+    :data:`FORBIDDEN_ATTRIBUTES`, and any name containing ``sparse`` (``torch.sparse``,
+    ``torch.sparse_coo_tensor``, the sparse layouts, ``Tensor.to_sparse*``, ``sparse_mask``...).
+    """
+    why = FORBIDDEN_ATTRIBUTES.get(name)
+    if why is None and "sparse" in name.lower():
+        why = _SPARSE
+    return None if why is None else f"'.{name}' is not allowed: {why}"
 
 
 def _denied(path: str) -> str | None:
@@ -637,6 +804,8 @@ class _SafetyVisitor(ast.NodeVisitor):
     def visit_Name(self, node: ast.Name) -> None:
         if _is_dunder(node.id):
             self.flag(node, f"the dunder name '{node.id}' is not allowed")
+        elif node.id == "print":
+            self.flag(node, _PRINT)
         elif node.id in FORBIDDEN_BUILTINS:
             self.flag(node, f"the builtin '{node.id}' is not allowed")
 
@@ -649,8 +818,10 @@ class _SafetyVisitor(ast.NodeVisitor):
             self.flag(node, f"the dunder attribute '.{attr}' is not allowed")
         elif attr.startswith("_"):
             self.flag(node, f"the private attribute '.{attr}' is not allowed (leading underscore)")
-        elif attr in FORBIDDEN_ATTRIBUTES:
-            self.flag(node, f"the attribute '.{attr}' is not allowed")
+        else:
+            why = attribute_problem(attr)
+            if why:
+                self.flag(node, why)
 
     def visit_Attribute(self, node: ast.Attribute) -> None:
         d = _dotted(node)
@@ -673,12 +844,23 @@ class _SafetyVisitor(ast.NodeVisitor):
         self.visit(inner)
 
 
+@_rejects_on_failure(UnsafeCodeError, "the static safety checks")
 def check_safety(tree: ast.Module) -> None:
     """Run the safety checks of the module docstring on a parsed source.
 
     Raises:
-        UnsafeCodeError: listing every problem found, by line.
+        UnsafeCodeError: listing every problem found, by line (also when the code is nested
+            more than :data:`MAX_NESTING` levels deep, or a check fails on it).
     """
+    deep = _too_deep(tree)
+    if deep is not None:
+        raise UnsafeCodeError(
+            f"The code was rejected by the static safety checks: line {deep}: an expression "
+            f"is nested too deeply (more than {MAX_NESTING} levels of nested expressions and "
+            f"blocks, e.g. a sum of about {MAX_NESTING} terms in one expression): split it "
+            "into several statements.",
+            line=deep or None,
+        )
     visitor = _SafetyVisitor(module_aliases(tree))
     visitor.check_module(tree)
     if not visitor.problems:
@@ -722,6 +904,7 @@ def _describe_field(spec: FieldSpec) -> str:
     return f"a tensor [{shape}]"
 
 
+@_rejects_on_failure(SignatureError, "the signature check")
 def check_signature(
     tree: ast.Module,
     spec: Mapping[str, FieldSpec],
@@ -805,6 +988,7 @@ def check_signature(
     return RewardSignature(fn.name, tuple(a.arg for a in args.args), fn.lineno)
 
 
+@_rejects_on_failure(UnsafeCodeError, "the static checks")
 def check_source(
     source: str,
     spec: Mapping[str, FieldSpec],
@@ -821,7 +1005,9 @@ def check_source(
         The reward function's name and parameter names.
 
     Raises:
-        RewardSyntaxError, UnsafeCodeError, SignatureError: in that order of checking.
+        RewardSyntaxError, UnsafeCodeError, SignatureError: in that order of checking; any
+            other exception raised while checking (e.g. ``RecursionError``) becomes one of
+            these, naming it.
     """
     tree = parse_source(source)
     check_safety(tree)
@@ -831,9 +1017,12 @@ def check_source(
 __all__ = [
     "ALLOWED_MODULES",
     "DENIED_TORCH_APIS",
+    "FORBIDDEN_ATTRIBUTES",
     "FORBIDDEN_BUILTINS",
     "IMPLICIT_NAMES",
+    "MAX_NESTING",
     "RewardSignature",
+    "attribute_problem",
     "check_safety",
     "check_signature",
     "check_source",

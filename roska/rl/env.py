@@ -2,9 +2,10 @@
 
 Data path (each hop a TensorDict key)::
 
-    BatchedTask --TaskEnv--> "observation", ("reward_state", name), "task_score", done flags
+    BatchedTask --TaskEnv--> "observation", "task_score", "step_score", done flags
       --StepCounter--> "step_count"
-      --RewardTransform--> "reward", ("reward_terms", name)
+      --RewardTransform--> "reward", "reward_terms" [N, K] (from copies of the task's
+                                                            reward-input state)
       --RunningObsNorm--> "observation" (normalised; statistics belong to the policy's state)
 """
 
@@ -23,7 +24,10 @@ class TaskEnv(EnvBase):
     """A :class:`~roska.envs.base.BatchedTask` as a torchrl env of batch size ``[N]``.
 
     Partial resets follow torchrl's ``"_reset"`` mask, so the collector resets only finished
-    copies. The raw ``reward`` it writes is the task score; :class:`RewardTransform` replaces it.
+    copies. The raw ``reward`` it writes is the task score; :class:`RewardTransform` replaces it,
+    reading the task's reward-input state itself (copies of it, right after the step): the
+    state's dozens of tensors never enter the TensorDicts, so no step copies, stacks or moves
+    them.
 
     Args:
         task: the batched task (owned by this env from now on).
@@ -31,22 +35,10 @@ class TaskEnv(EnvBase):
 
     def __init__(self, task: BatchedTask) -> None:
         n = task.num_envs
-        super().__init__(batch_size=torch.Size([n]), device="cpu")
+        super().__init__(batch_size=torch.Size([n]), device=None)
         self.task = task
-        self.batched_state_keys = [
-            k for k, s in task.reward_state_spec.items() if s.kind == "tensor" and s.batched
-        ]
-        state_spec = Composite(
-            {
-                k: Unbounded(shape=(n, *task.reward_state_spec[k].shape), dtype=s.dtype)
-                for k, s in task.reward_state_spec.items()
-                if k in self.batched_state_keys
-            },
-            shape=(n,),
-        )
         self.observation_spec = Composite(
             observation=Unbounded(shape=(n, task.observation_dim), dtype=torch.float32),
-            reward_state=state_spec,
             task_score=Unbounded(shape=(n, 1), dtype=torch.float32),
             step_score=Unbounded(shape=(n, 1), dtype=torch.float32),
             shape=(n,),
@@ -60,13 +52,6 @@ class TaskEnv(EnvBase):
             shape=(n,),
         )
 
-    def _state_td(self) -> TensorDict:
-        # cloned: a reward that writes into its inputs must not reach the task's buffers
-        state = self.task.reward_state
-        return TensorDict(
-            {k: state[k].clone() for k in self.batched_state_keys}, batch_size=self.batch_size
-        )
-
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None
         if tensordict is not None and "_reset" in tensordict.keys():
@@ -76,7 +61,6 @@ class TaskEnv(EnvBase):
         false = torch.zeros(*n, 1, dtype=torch.bool)
         return TensorDict(
             observation=obs,
-            reward_state=self._state_td(),
             task_score=torch.zeros(*n, 1),
             step_score=torch.zeros(*n, 1),
             done=false,
@@ -92,7 +76,6 @@ class TaskEnv(EnvBase):
         trunc = out.truncated.unsqueeze(-1)
         return TensorDict(
             observation=out.observation,
-            reward_state=self._state_td(),
             task_score=score,
             step_score=out.step_score.unsqueeze(-1),
             reward=score.clone(),
@@ -110,6 +93,7 @@ def make_env(
     task: BatchedTask,
     reward: RewardFunction,
     obs_norm: bool = True,
+    reward_max_step_ms: float = 0.0,
 ) -> TransformedEnv:
     """The env roska trains on: ``TaskEnv`` + step counter + reward slot + observation norm.
 
@@ -118,10 +102,11 @@ def make_env(
         reward: the reward function to start with (``human``, ``sparse`` or a compiled one);
             swap it later with ``env.transform[1].set_reward(...)`` or :func:`reward_transform`.
         obs_norm: normalise observations with running statistics.
+        reward_max_step_ms: the reward's time limit per env step (0: none).
     """
     base = TaskEnv(task)
     env = TransformedEnv(base, StepCounter())
-    env.append_transform(RewardTransform(reward, task))
+    env.append_transform(RewardTransform(reward, task, max_step_ms=reward_max_step_ms))
     if obs_norm:
         env.append_transform(RunningObsNorm(task.observation_dim))
     return env

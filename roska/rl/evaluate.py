@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -90,7 +90,12 @@ class DeterministicPolicy:
         return loc.clamp(-1.0, 1.0)
 
 
-def _one_round(task: BatchedTask, policy: DeterministicPolicy, seed: int) -> np.ndarray:
+#: ``on_step(round, live)`` of :func:`evaluate_policy`
+StepHook = Callable[[int, torch.Tensor], None]
+
+
+def _one_round(task: BatchedTask, policy: DeterministicPolicy, seed: int,
+               on_step: StepHook | None = None, r: int = 0) -> np.ndarray:
     """Each copy's first complete episode from a reset with ``seed``: fitness ``[N]``."""
     n = task.num_envs
     obs = task.reset(seed=seed)
@@ -98,8 +103,12 @@ def _one_round(task: BatchedTask, policy: DeterministicPolicy, seed: int) -> np.
     steps = torch.zeros(n, dtype=torch.float64)
     last = torch.zeros(n, dtype=torch.float64)
     running = torch.ones(n, dtype=torch.bool)
+    if on_step is not None:
+        on_step(r, running.clone())
     while bool(running.any()):
         out = task.step(policy(obs), human_reward=False)
+        if on_step is not None:
+            on_step(r, running.clone())
         s = out.step_score.double()
         total += torch.where(running, s, 0.0)
         steps += running.double()
@@ -118,6 +127,7 @@ def evaluate_policy(
     episodes: int,
     seed: int,
     bootstrap: int = 2000,
+    on_step: StepHook | None = None,
 ) -> Evaluation:
     """Evaluate a checkpoint for ``episodes`` complete episodes with deterministic actions.
 
@@ -130,6 +140,11 @@ def evaluate_policy(
         seed: the evaluation seed; round ``r`` resets with ``EVAL_SEED_OFFSET + seed + r``,
             seeds no training job uses.
         bootstrap: resamples of the interval.
+        on_step: called as ``on_step(round, live)`` after each round's reset and after each
+            step, with ``live [N]`` (bool) marking the copies whose current state belongs to
+            the episode they are scored on (after the reset all; after a step those that were
+            still running before it, so an episode's last state is included), e.g. to render
+            them (:mod:`roska.play`).
 
     Returns:
         The :class:`Evaluation`.
@@ -140,7 +155,7 @@ def evaluate_policy(
     scores: list[np.ndarray] = []
     got, r = 0, 0
     while got < episodes:
-        scores.append(_one_round(task, policy, EVAL_SEED_OFFSET + seed + r))
+        scores.append(_one_round(task, policy, EVAL_SEED_OFFSET + seed + r, on_step, r))
         got += task.num_envs
         r += 1
     vals = np.concatenate(scores)[:episodes]

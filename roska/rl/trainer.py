@@ -17,7 +17,7 @@ from typing import Any
 
 import torch
 from tensordict import TensorDictBase
-from tensordict.nn import TensorDictModule
+from tensordict.nn import TensorDictModule, TensorDictModuleBase
 from torch import Tensor, nn
 from torchrl.collectors import Collector
 from torchrl.envs.utils import ExplorationType, set_exploration_type
@@ -29,6 +29,7 @@ from roska.config import PPOConfig
 from roska.envs.base import BatchedTask
 from roska.rl.env import make_env, obs_norm_transform, reward_transform
 from roska.rl.transforms import ReturnNormalizer, RewardFailure, RewardFunction, ValueNormalizer
+from roska.rl.update import ActorCriticForward, UpdateBatch, clip_ppo_loss, normal_log_prob
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
 #: The loss terms summed into the update's loss, in this order, when the loss module has them.
@@ -87,6 +88,10 @@ class EpochRecord:
         return out
 
 
+class DivergedError(RuntimeError):
+    """The PPO update turned non-finite (a loss, or the networks' parameters)."""
+
+
 class TrainingFailed(RuntimeError):
     """Training stopped (e.g. a non-finite reward); ``records`` holds the epochs completed."""
 
@@ -119,6 +124,43 @@ class _GaussianPolicyNet(nn.Module):
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         loc = self.mlp(obs)
         return loc, self.log_std.clamp(-5.0, 2.0).exp().expand_as(loc)
+
+
+class _GaussianSampler(nn.Module):
+    """``obs -> (action, log_prob)``: one draw from the policy's Gaussian and its log-density.
+
+    What the collector needs of the actor, without a distribution object or the ``loc`` and
+    ``scale`` entries: the same ``torch.normal(loc, scale)`` draw as
+    ``IndependentNormal(loc, scale).sample()`` (so the same actions under the same seed) and
+    the same log-probability (:func:`roska.rl.update.normal_log_prob`).
+    """
+
+    def __init__(self, net: _GaussianPolicyNet) -> None:
+        super().__init__()
+        self.net = net
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        loc, scale = self.net(obs)
+        action = torch.normal(loc, scale)
+        return action, normal_log_prob(action, loc, scale)
+
+
+class _Behaviour(TensorDictModuleBase):
+    """The collector's policy: ``observation -> action, <log_prob_key>`` by a
+    :class:`_GaussianSampler`, read and written in place (a ``TensorDictModule`` spends more
+    time on its key handling than the network on a step of 32 copies)."""
+
+    def __init__(self, sampler: _GaussianSampler, log_prob_key: str) -> None:
+        super().__init__()
+        self.sampler = sampler
+        self.in_keys = ["observation"]
+        self.out_keys = ["action", log_prob_key]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action, log_prob = self.sampler(tensordict.get("observation"))
+        tensordict.set("action", action)
+        tensordict.set(self.out_keys[1], log_prob)
+        return tensordict
 
 
 def _linear(in_dim: int, out_dim: int, gain: float) -> nn.Linear:
@@ -293,6 +335,9 @@ class PPOTrainer:
         seed: seeds network init, the env copies and action sampling.
         logger: optional torchrl ``Logger``; every epoch's scalars are logged at ``frames``.
         log_prefix: prefix of the logged names (e.g. ``"round1/cand2/"``).
+        on_epoch: called with every epoch's record (e.g. a worker's heartbeat).
+        reward_max_step_ms: the reward's time limit per env step (0: none; see
+            :class:`~roska.rl.transforms.RewardTransform`).
     """
 
     def __init__(
@@ -303,8 +348,11 @@ class PPOTrainer:
         seed: int = 0,
         logger: Any = None,
         log_prefix: str = "",
+        on_epoch: Callable[[EpochRecord], None] | None = None,
+        reward_max_step_ms: float = 0.0,
     ) -> None:
         cfg.validate()
+        self.on_epoch = on_epoch
         self.cfg = cfg
         self.task = task
         self.seed = int(seed)
@@ -312,7 +360,9 @@ class PPOTrainer:
         self.log_prefix = log_prefix
         torch.manual_seed(self.seed)
         task.seed(self.seed)
-        self.env = make_env(task, reward, obs_norm=cfg.obs_norm)
+        self.env = make_env(
+            task, reward, obs_norm=cfg.obs_norm, reward_max_step_ms=reward_max_step_ms
+        )
         self.actor, self.critic = build_actor_critic(task.observation_dim, task.action_dim, cfg)
         self.value_norm = ValueNormalizer() if cfg.normalize_value else None
         value_net = (
@@ -324,15 +374,31 @@ class PPOTrainer:
             gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=value_net, average_gae=False
         )
         self.loss = make_loss(self.actor, self.critic, cfg)
+        self.forward = ActorCriticForward(self.actor.module[0].module, self.critic.module)
+        self._loss_kwargs = dict(
+            clip_epsilon=cfg.clip_epsilon,
+            critic_coeff=cfg.critic_coeff,
+            clip_value=cfg.clip_value,
+            entropy_coeff=cfg.entropy_coeff,
+            bounds_coef=cfg.bounds_loss_coef,
+            bound=SOFT_BOUND,
+        )
+        # the loss module's parameters are the networks' own (a shared trunk once)
+        self._params = list(self.loss.parameters())
         self.lr = float(cfg.lr)
-        self.optim = torch.optim.Adam(self.loss.parameters(), lr=self.lr)
+        self.optim = self._make_optim()
         self.frames_per_epoch = task.num_envs * cfg.horizon
         self.reward_norm = (
             ReturnNormalizer(task.num_envs, cfg.gamma) if cfg.normalize_reward else None
         )
+        # collection acts with a sampler over the actor's own network (same draws and
+        # log-probabilities as self.actor, a fraction of its per-step cost)
+        self.behaviour = _Behaviour(
+            _GaussianSampler(self.actor.module[0].module), self.loss.tensor_keys.sample_log_prob
+        )
         self.collector = Collector(
             self.env,
-            self.actor,
+            self.behaviour,
             frames_per_batch=self.frames_per_epoch,
             total_frames=-1,
             # reward terms change names when the reward is swapped: no preallocated buffers
@@ -381,33 +447,51 @@ class PPOTrainer:
             normalize_values(data, self.value_norm)
 
     def update(self, data: TensorDictBase) -> dict[str, float]:
-        """GAE and ``ppo_epochs`` passes of minibatch PPO over ``data``; mean losses."""
+        """GAE and ``ppo_epochs`` passes of minibatch PPO over ``data``; mean losses.
+
+        The loss is :func:`roska.rl.update.clip_ppo_loss` (``ClipPPOLoss``'s arithmetic on the
+        few tensors it reads, with one actor-critic pass per minibatch); each mini-epoch visits
+        the frames in the order of one ``torch.randperm``.
+        """
         cfg = self.cfg
         with torch_threads(cfg.update_threads):
             self.prepare(data)
-            flat = data.reshape(-1)
-            n = flat.shape[0]
+            full = UpdateBatch.from_data(data, self.loss.tensor_keys.sample_log_prob)
+            n = len(full)
             mb = self.minibatch_size(n)
-            sums: dict[str, float] = {}
-            count = 0
+            sums: list[dict[str, Tensor]] = []
+            clip = math.isfinite(cfg.max_grad_norm)
             for _ in range(cfg.ppo_epochs):
-                perm = torch.randperm(n)
-                for start in range(0, n - mb + 1, mb):
-                    batch = flat[perm[start : start + mb]]
-                    out = self.loss(batch)
-                    terms = [out[k] for k in LOSS_TERMS if k in out.keys()]
+                for batch in full.permuted(torch.randperm(n)).minibatches(mb):
+                    loc, scale, value = self.forward(batch.observation)
+                    out = clip_ppo_loss(loc, scale, value, batch, **self._loss_kwargs)
+                    terms = [out[k] for k in LOSS_TERMS if k in out]
                     loss = sum(terms[1:], terms[0])
+                    if not bool(torch.isfinite(loss)):  # before it reaches the parameters
+                        bad = {k: float(out[k].detach()) for k in LOSS_TERMS if k in out}
+                        raise DivergedError(
+                            f"the PPO loss is non-finite ({', '.join(f'{k} = {v:.3g}' for k, v in bad.items())}):"
+                            " the reward's values are too large or not finite for training"
+                        )
                     self.optim.zero_grad(set_to_none=True)
                     loss.backward()
-                    nn.utils.clip_grad_norm_(self.loss.parameters(), cfg.max_grad_norm)
+                    if clip:
+                        nn.utils.clip_grad_norm_(self._params, cfg.max_grad_norm, foreach=True)
                     self.optim.step()
-                    for k in LOGGED:
-                        if k in out.keys():
-                            sums[k] = sums.get(k, 0.0) + float(out[k].detach())
-                    count += 1
-                kl = sums.get("kl_approx", 0.0) / max(count, 1)
-                self._adapt_lr(kl)
-        return {k: v / max(count, 1) for k, v in sums.items()}
+                    sums.append({k: out[k].detach() for k in LOGGED if k in out})
+                # the mean KL of every minibatch so far in this update (not rl_games'
+                # per-mini-epoch mean): the schedule roska's results were measured with
+                kls = [s["kl_approx"] for s in sums]
+                self._adapt_lr(float(torch.stack(kls).mean()) if kls else 0.0)
+            if not all(bool(torch.isfinite(p).all()) for p in self._params):
+                raise DivergedError("the policy's parameters became non-finite in the update")
+        if not sums:
+            return {}
+        return {k: float(torch.stack([s[k] for s in sums]).mean()) for k in sums[0]}
+
+    def _make_optim(self) -> torch.optim.Adam:
+        # fused: one kernel for every parameter's Adam step (same update, ~2x faster on CPU)
+        return torch.optim.Adam(self._params, lr=self.lr, fused=True)
 
     def _adapt_lr(self, kl: float) -> None:
         cfg = self.cfg
@@ -427,8 +511,9 @@ class PPOTrainer:
 
         Raises:
             TrainingFailed: the reward raised or turned non-finite (the reason names it and the
-                term); the records of the epochs completed before are attached, and the trainer
-                is marked failed.
+                term), or the update diverged (a non-finite loss, checked before it reaches the
+                parameters, or non-finite parameters); the records of the epochs completed
+                before are attached, and the trainer is marked failed.
         """
         if self.failed:
             raise TrainingFailed(f"trainer already failed: {self.failed}", [])
@@ -443,7 +528,11 @@ class PPOTrainer:
             t1 = time.perf_counter()
             lr = self.lr
             raw_reward = float(data.get(("next", "reward")).mean())
-            losses = self.update(data)
+            try:
+                losses = self.update(data)
+            except DivergedError as err:
+                self.failed = f"training diverged in epoch {self.epoch}: {err}"
+                raise TrainingFailed(self.failed, records) from err
             t2 = time.perf_counter()
             self.frames += data.numel()
             rec = self._record(data, losses, lr, t1 - t0, t2 - t1, raw_reward)
@@ -452,6 +541,8 @@ class PPOTrainer:
             if self.logger is not None:
                 for k, v in rec.scalars().items():
                     self.logger.log_scalar(self.log_prefix + k, v, step=self.frames)
+            if self.on_epoch is not None:
+                self.on_epoch(rec)
             if callback is not None:
                 callback(rec)
         return records
@@ -468,14 +559,14 @@ class PPOTrainer:
         nxt = data.get("next")
         done = nxt.get("done").squeeze(-1)
         lengths = nxt.get("step_count").squeeze(-1)[done].float()
-        terms = nxt.get("reward_terms")
+        terms = reward_transform(self.env).terms_of(nxt.get("reward_terms"))
         return EpochRecord(
             epoch=self.epoch,
             frames=self.frames,
             task_score=float(nxt.get("task_score").mean()),
             episode_length=float(lengths.mean()) if lengths.numel() else float("nan"),
             reward=reward,
-            terms={k: float(terms.get(k).mean()) for k in terms.keys()},
+            terms={k: float(v.mean()) for k, v in terms.items()},
             losses=losses,
             lr=lr,
             collect_s=tc,
@@ -555,7 +646,7 @@ class PPOTrainer:
             if module is not None and state.get(key):
                 module.load_state_dict(state[key])
         self.lr = float(state.get("lr", self.cfg.lr)) if "optim" in state else float(self.cfg.lr)
-        self.optim = torch.optim.Adam(self.loss.parameters(), lr=self.lr)
+        self.optim = self._make_optim()
         if "optim" in state:
             self.optim.load_state_dict(state["optim"])
         self.epoch = int(state.get("epoch", 0))

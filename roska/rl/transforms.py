@@ -3,11 +3,12 @@ the running normalisers of rewards and values."""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping
 from typing import Any, Protocol
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import TensorDictBase
 from torchrl.data import Composite, Unbounded
 from torchrl.envs import Transform
 from torchrl.modules import ValueNorm
@@ -37,32 +38,55 @@ class NonFiniteRewardError(RewardFailure):
     """A reward produced NaN or inf during training; the message says which part and how often."""
 
 
-class RewardTransform(Transform):
-    """Computes ``reward`` and ``("reward_terms", name)`` from ``("reward_state", name)``.
+def _last_line(err: BaseException) -> str:
+    """The message of ``err``; of a TorchScript error, its last line (the error itself, after
+    the interpreter's serialized traceback)."""
+    text = str(err).strip()
+    if "TorchScript interpreter" in text:
+        lines = [ln for ln in text.splitlines() if ln.strip()]
+        return lines[-1].strip() if lines else text
+    return text
 
-    The reward function can be swapped between epochs with :meth:`set_reward`, without rebuilding
-    env or collector. Non-finite values raise :class:`NonFiniteRewardError` naming the term.
+
+class RewardTooSlowError(RewardFailure):
+    """A reward took longer than its time limit per step, several steps in a row."""
+
+
+#: consecutive steps over ``max_step_ms`` that fail a reward
+SLOW_STEPS = 3
+
+
+class RewardTransform(Transform):
+    """Computes ``reward [N, 1]`` and ``reward_terms [N, K]`` from the task's reward inputs.
+
+    ``reward_terms`` holds the reward's K named terms in the order of :attr:`term_names`
+    (:meth:`terms_of` names them): one tensor per step rather than a TensorDict of K, so the
+    collector stores, stacks and moves one entry. The inputs are copies of the task's state
+    (:meth:`inputs`). The reward function can be swapped between epochs with
+    :meth:`set_reward`, without rebuilding env or collector. Non-finite values (after the cast
+    to float32) raise :class:`NonFiniteRewardError` naming the term.
+
+    A reward that takes longer than ``max_step_ms`` per step (timed around each call) on
+    :data:`SLOW_STEPS` steps in a row raises :class:`RewardTooSlowError`: one slow step may be
+    the machine's hiccup, a run of them is the reward (a loop that grows with the episode...).
 
     Args:
         reward: the initial reward function.
-        task: the task whose unbatched constants (joint limits, ``dt``...) complete the state.
+        task: the task whose reward-input state the reward reads.
+        max_step_ms: the time limit per step (0: none).
     """
 
-    def __init__(self, reward: RewardFunction, task: BatchedTask) -> None:
+    def __init__(self, reward: RewardFunction, task: BatchedTask, max_step_ms: float = 0.0) -> None:
         super().__init__(in_keys=[], out_keys=["reward"])
-        state = task.reward_state
-        self._constants = {
-            k: state[k]
-            for k, s in task.reward_state_spec.items()
-            if s.kind == "float" or not s.batched
-        }
+        self.max_step_ms = float(max_step_ms)
+        self._slow = 0
         self._num_envs = task.num_envs
         self._task = task
         self.reward = reward
         self.term_names = self._probe_terms(reward)
 
     def _probe_terms(self, reward: RewardFunction) -> list[str]:
-        state = dict(self._task.reward_state)
+        state = self.inputs()
         state["task_score"] = torch.zeros(self._num_envs)
         state["step_score"] = torch.zeros(self._num_envs)
         _, terms = reward(state)
@@ -77,56 +101,86 @@ class RewardTransform(Transform):
             if self.parent is not None:
                 self.parent.empty_cache()
 
+    def inputs(self) -> dict[str, Any]:
+        """Copies of the task's current reward-input state (``{name: tensor or float}``).
+
+        Copies, so that a reward writing into its inputs changes neither the task's buffers
+        nor its constants (joint limits, ``dt``...) for later steps or candidates.
+        """
+        return {
+            k: v.clone() if isinstance(v, torch.Tensor) else v
+            for k, v in self._task.reward_state.items()
+        }
+
     def state_of(self, next_td: TensorDictBase) -> dict[str, Any]:
-        """The reward function's input mapping for a (next-step) tensordict."""
-        state: dict[str, Any] = dict(next_td.get("reward_state").items())
-        state.update(self._constants)
+        """The reward function's input mapping after a step: :meth:`inputs` plus the step's
+        ``task_score`` and ``step_score`` ``[N]`` from ``next_td``."""
+        state = self.inputs()
         state["task_score"] = next_td.get("task_score").reshape(next_td.batch_size)
         state["step_score"] = next_td.get("step_score").reshape(next_td.batch_size)
         return state
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        state = self.state_of(next_tensordict)
+        t0 = time.perf_counter()
         try:
-            total, terms = self.reward(self.state_of(next_tensordict))
+            total, terms = self.reward(state)
         except Exception as err:
             raise RewardFailure(
-                f"reward {self.reward.name!r} raised {type(err).__name__}: {err}"
+                f"reward {self.reward.name!r} raised {type(err).__name__}: {_last_line(err)}"
             ) from err
-        finite = bool(torch.isfinite(total).all()) and all(
-            bool(torch.isfinite(v).all()) for v in terms.values()
-        )
-        if not finite:
-            bad = {k: int((~torch.isfinite(v)).sum()) for k, v in terms.items()}
-            bad = {k: v for k, v in bad.items() if v}
+        if self.max_step_ms > 0:
+            self._check_time((time.perf_counter() - t0) * 1e3)
+        bs = next_tensordict.batch_size
+        if list(terms) != self.term_names:
+            raise RewardFailure(
+                f"reward {self.reward.name!r} returned the terms {list(terms)}, but "
+                f"{self.term_names} before: its terms must not change between steps"
+            )
+        # one [N, K] tensor (K = len(term_names)); checked after the cast to float32: a
+        # float64 1e300 is finite but becomes inf
+        total = total.reshape(*bs, 1).to(torch.float32)
+        stacked = self._stack(terms, bs)
+        if not (bool(torch.isfinite(total).all()) and bool(torch.isfinite(stacked).all())):
+            bad = (~torch.isfinite(stacked)).sum(0).tolist()
+            bad = {k: int(v) for k, v in zip(self.term_names, bad, strict=True) if v}
             raise NonFiniteRewardError(
-                f"reward {self.reward.name!r} is non-finite in "
+                f"reward {self.reward.name!r} is non-finite (as float32) in "
                 f"{int((~torch.isfinite(total)).sum())} of {total.numel()} copies"
                 + (f"; non-finite terms: {bad}" if bad else "")
             )
-        bs = next_tensordict.batch_size
-        next_tensordict.set("reward", total.reshape(*bs, 1).to(torch.float32))
-        next_tensordict.set(
-            "reward_terms",
-            TensorDict(
-                {k: v.reshape(bs).to(torch.float32) for k, v in terms.items()}, batch_size=bs
-            ),
-        )
+        next_tensordict.set("reward", total)
+        next_tensordict.set("reward_terms", stacked)
         return next_tensordict
+
+    def _check_time(self, ms: float) -> None:
+        self._slow = self._slow + 1 if ms > self.max_step_ms else 0
+        if self._slow >= SLOW_STEPS:
+            raise RewardTooSlowError(
+                f"reward {self.reward.name!r} took {ms:.0f} ms per step ({self._slow} steps in a "
+                f"row over the limit), limit {self.max_step_ms:g} ms (reward.max_step_ms)"
+            )
+
+    def _stack(self, terms: Mapping[str, torch.Tensor], bs: torch.Size) -> torch.Tensor:
+        if not terms:
+            return torch.zeros(*bs, 0)
+        return torch.stack([v.reshape(bs).to(torch.float32) for v in terms.values()], dim=-1)
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         bs = tensordict_reset.batch_size
-        tensordict_reset.set(
-            "reward_terms",
-            TensorDict({k: torch.zeros(bs) for k in self.term_names}, batch_size=bs),
-        )
+        tensordict_reset.set("reward_terms", torch.zeros(*bs, len(self.term_names)))
         return tensordict_reset
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         n = observation_spec.shape
-        observation_spec["reward_terms"] = Composite(
-            {k: Unbounded(shape=n, dtype=torch.float32) for k in self.term_names}, shape=n
+        observation_spec["reward_terms"] = Unbounded(
+            shape=(*n, len(self.term_names)), dtype=torch.float32
         )
         return observation_spec
+
+    def terms_of(self, reward_terms: torch.Tensor) -> dict[str, torch.Tensor]:
+        """``{name: [...]}`` views of a ``reward_terms [..., K]`` tensor this transform wrote."""
+        return {k: reward_terms[..., i] for i, k in enumerate(self.term_names)}
 
 
 class RunningObsNorm(Transform):

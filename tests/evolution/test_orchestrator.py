@@ -12,6 +12,7 @@ from roska.evolution.executors import InProcessExecutor, LocalPoolExecutor
 from roska.evolution.orchestrator import CoEvolution
 from roska.llm.base import Reply
 from roska.metrics import planned_tts
+from roska.records import Summary
 
 CONF = str(Path(__file__).resolve().parents[2] / "conf")
 FAST = [
@@ -44,6 +45,12 @@ def _tts(cfg):
         (["method=roska_fixed"], 27500, 0.31),
         (["method=human"], 3000, 0.03),
         (["method=sparse"], 3000, 0.03),
+        # matched baselines: ROSKA's final policy trains 500 + 2500 + 4 x (200 + 300 + 2500)
+        # = 15000 epochs in sequence; its whole TTS is 80300
+        (["method=sparse_seq"], 15000, 0.17),
+        (["method=human", "method.epochs=sequential"], 15000, 0.17),
+        (["method=human_tts"], 80300, 0.89),
+        (["method=sparse", "method.epochs=tts"], 80300, 0.89),
     ],
 )
 def test_paper_scale_tts_matches_the_appendix(overrides, epochs, ratio):
@@ -70,7 +77,9 @@ def roska_run(tmp_path_factory):
 def test_roska_smoke_records(roska_run):
     cfg, run_dir, summary = roska_run
     s, rounds = _records(run_dir)
-    assert s == summary.to_json()
+    # on disk its paths are relative to the run directory; read back, they are under it
+    assert Summary.load(run_dir / "summary.json").to_json() == summary.to_json()
+    assert s["best_checkpoint"] == "best/policy.pt"
     assert len(rounds) == cfg.scale.rounds == s["batches"]
     for e in rounds:
         assert len(e["candidates"]) == cfg.scale.samples

@@ -23,6 +23,7 @@ from roska.reward.errors import (
     RewardTimeoutError,
     UnsafeCodeError,
 )
+from roska.reward.sandbox import MAX_NESTING
 
 from .conftest import NUM_ENVS
 
@@ -249,3 +250,63 @@ def test_wrong_batch_size(good, humanoid_state):
     with pytest.raises(DryRunError, match=r"shape \[16\], expected \[8\]"):
         dry_run(good, humanoid_state, 8)
     assert math.isfinite(dry_run(good, humanoid_state, NUM_ENVS).total.mean)
+
+
+# -- RecursionError anywhere in compiling or dry-running is a RewardError ------------------------
+def test_long_but_accepted_sum_compiles(ant_spec, ant_state, tmp_path):
+    # just under the nesting limit of the checks, well within TorchScript's own stack
+    terms = " + ".join(["heading_proj"] * (MAX_NESTING - 10))
+    code = f"def compute_reward(heading_proj):\n    t = {terms}\n    return t, {{'t': t}}\n"
+    rew = compile_reward(code, ant_spec, tmp_path, "long")
+    assert dry_run(rew, ant_state, NUM_ENVS).term_names == ["t"]
+
+
+def test_recursion_in_torchscript_is_a_compile_error(humanoid_spec, tmp_path, monkeypatch):
+    def too_deep(fn):
+        raise RecursionError("maximum recursion depth exceeded")
+
+    monkeypatch.setattr("roska.reward.compile.script_function", too_deep)
+    with pytest.raises(CompileError, match="TorchScript could not compile .* nested too deeply"):
+        compile_reward(GOOD, humanoid_spec, tmp_path, "deep")
+
+
+def test_recursion_at_import_is_a_compile_error(humanoid_spec, tmp_path, monkeypatch):
+    def too_deep(self, fullname):
+        raise RecursionError("maximum recursion depth exceeded during compilation")
+
+    monkeypatch.setattr("roska.reward.compile._SourceOnlyLoader.get_code", too_deep)
+    with pytest.raises(CompileError, match="Importing the code failed: .*nested too deeply"):
+        compile_reward(GOOD, humanoid_spec, tmp_path, "deep")
+
+
+def test_recursion_anywhere_in_compiling_is_a_compile_error(humanoid_spec, tmp_path, monkeypatch):
+    def too_deep(*args, **kwargs):
+        raise RecursionError("maximum recursion depth exceeded")
+
+    monkeypatch.setattr("roska.reward.compile.prepare_module_source", too_deep)
+    with pytest.raises(CompileError, match="Compiling the code failed: .*nested too deeply"):
+        compile_reward(GOOD, humanoid_spec, tmp_path, "deep")
+
+
+@pytest.mark.parametrize("isolation", ["process", "thread"])
+def test_a_recursing_reward_is_a_dry_run_error(humanoid_state, isolation):
+    class Recurses:
+        name = "recurses"
+
+        def __call__(self, state):
+            return self(state)
+
+    with pytest.raises(DryRunError, match="raised RecursionError .* recursed or nested too deeply"):
+        dry_run(Recurses(), humanoid_state, NUM_ENVS, isolation=isolation)
+
+
+@pytest.mark.parametrize("isolation", ["process", "thread"])
+def test_recursion_while_checking_the_output_is_a_dry_run_error(
+    good, humanoid_state, monkeypatch, isolation
+):
+    def too_deep(out, n):
+        raise RecursionError("maximum recursion depth exceeded")
+
+    monkeypatch.setattr("roska.reward.compile._checked_output", too_deep)
+    with pytest.raises(DryRunError, match="nested too deeply"):
+        dry_run(good, humanoid_state, NUM_ENVS, isolation=isolation)

@@ -124,3 +124,16 @@ def test_reward_from_reply_without_code_saves_the_reply(tmp_path):
     with pytest.raises(NoCodeError):
         reward_from_reply("no code here", "ant", tmp_path / "run", "c0", state={})
     assert (tmp_path / "run" / "c0.reply.md").read_text() == "no code here"
+
+
+def test_a_reply_nested_too_deeply_is_a_reward_error(ant_state, tmp_path):
+    terms = " + ".join(["heading_proj"] * 1000)
+    code = (
+        "def compute_reward(heading_proj: torch.Tensor) -> "
+        "Tuple[torch.Tensor, Dict[str, torch.Tensor]]:\n"
+        f"    t = {terms}\n    return t, {{'t': t}}\n"
+    )
+    with pytest.raises(RewardError, match="nested too deeply"):
+        reward_from_reply(f"```python\n{code}```\n", "ant", tmp_path, "deep", state=ant_state)
+    with pytest.raises(RewardError, match="nested too deeply"):
+        reward_from_source(code, "ant", tmp_path, "deep2", state=ant_state)

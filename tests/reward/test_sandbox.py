@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import pytest
 
-from roska.reward.errors import RewardSyntaxError, SignatureError, UnsafeCodeError
-from roska.reward.sandbox import RewardSignature, check_source, implicit_names, parse_source
+from roska.reward.errors import RewardError, RewardSyntaxError, SignatureError, UnsafeCodeError
+from roska.reward.sandbox import (
+    MAX_NESTING,
+    RewardSignature,
+    attribute_problem,
+    check_source,
+    implicit_names,
+    parse_source,
+)
 
 
 def reward(
@@ -174,3 +181,193 @@ def test_implicit_names():
         "import math\ndef f(x: Tensor) -> Tuple[Tensor, Dict[str, Tensor]]:\n    return torch.exp(x * math.pi), {}\n"
     )
     assert implicit_names(tree) == ["Dict", "Tensor", "Tuple", "torch"]
+
+
+# -- output -------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "body",
+    [
+        "print(up_proj)\nreturn up_proj, {}",
+        "print('reward', up_proj.mean())\nreturn up_proj, {}",
+        "p = print\nreturn up_proj, {}",
+        "for i in range(2):\n    print(i)\nreturn up_proj, {}",
+    ],
+)
+def test_print_is_refused(humanoid_spec, body):
+    with pytest.raises(UnsafeCodeError) as info:
+        check_source(reward(body=body), humanoid_spec)
+    assert "'print'" in info.value.feedback and "must not print" in info.value.feedback
+
+
+def test_print_as_a_name_of_ones_own_is_refused(humanoid_spec):
+    code = "import torch\nfrom torch import tensor as print\n\n" + reward()
+    with pytest.raises(UnsafeCodeError, match="alias 'print'"):
+        check_source(code, humanoid_spec)
+    with pytest.raises(UnsafeCodeError, match="function name 'print'"):
+        check_source("def print(x):\n    return x\n\n" + reward(), humanoid_spec)
+
+
+@pytest.mark.parametrize(
+    "body, needle",
+    [
+        ("torch.ops.aten.print(up_proj)", "`torch.ops`"),
+        ("torch.ops.prim.Print(up_proj)", "`torch.ops`"),
+        ("torch.set_printoptions(precision=2)", "`torch.set_printoptions`"),
+        ("torch._C._log_api_usage_once('x')", "private attribute '._C'"),
+        ("typing.sys.stdout.write('x')", "the module 'sys'"),
+        ("torch.jit._logging.add_stat_value('x', 1)", "`torch.jit`"),
+    ],
+)
+def test_other_output_paths_are_refused(humanoid_spec, body, needle):
+    code = reward(body=f"{body}\nreturn up_proj, {{}}", header="import torch\nimport typing")
+    with pytest.raises(UnsafeCodeError) as info:
+        check_source(code, humanoid_spec)
+    assert needle in info.value.feedback
+
+
+# -- failures of the checks themselves ----------------------------------------------------------
+def _long_sum(terms: int, field: str = "up_proj") -> str:
+    return (
+        "def compute_reward(" + field + ": torch.Tensor) -> "
+        "Tuple[torch.Tensor, Dict[str, torch.Tensor]]:\n"
+        "    t = " + " + ".join([field] * terms) + "\n    return t, {'t': t}\n"
+    )
+
+
+@pytest.mark.parametrize("terms", [1000, 5000])
+def test_deeply_nested_expression_is_a_reward_error(ant_spec, terms):
+    # 1000 terms overflowed the recursive walk of the checks, 5000 the parser's own stack
+    with pytest.raises(RewardError) as info:
+        check_source(_long_sum(terms, "heading_proj"), ant_spec)
+    assert not isinstance(info.value, RecursionError)
+    assert "nested too deeply" in info.value.feedback
+    assert isinstance(info.value, UnsafeCodeError if terms == 1000 else RewardSyntaxError)
+
+
+def test_nesting_limit(ant_spec):
+    check_source(_long_sum(MAX_NESTING - 10, "heading_proj"), ant_spec)
+    with pytest.raises(UnsafeCodeError, match=r"line 2: an expression is nested too deeply"):
+        check_source(_long_sum(MAX_NESTING + 1, "heading_proj"), ant_spec)
+
+
+@pytest.mark.parametrize(
+    "target, exc, cls",
+    [
+        ("roska.reward.sandbox._SafetyVisitor.visit_Name", KeyError("boom"), UnsafeCodeError),
+        ("roska.reward.sandbox._annotation_path", TypeError("boom"), SignatureError),
+        ("roska.reward.sandbox.ast.parse", MemoryError("boom"), RewardSyntaxError),
+    ],
+)
+def test_unexpected_failure_of_a_check_is_a_reward_error(humanoid_spec, monkeypatch, target,
+                                                          exc, cls):
+    def broken(*args, **kwargs):
+        raise exc
+
+    monkeypatch.setattr(target, broken)
+    with pytest.raises(cls) as info:
+        check_source(reward(), humanoid_spec)
+    assert type(exc).__name__ in info.value.feedback and "boom" in info.value.feedback
+
+
+def test_recursion_error_inside_a_check_is_a_reward_error(humanoid_spec, monkeypatch):
+    def broken(*args, **kwargs):
+        raise RecursionError("maximum recursion depth exceeded")
+
+    monkeypatch.setattr("roska.reward.sandbox._SafetyVisitor.visit_Name", broken)
+    with pytest.raises(UnsafeCodeError, match="nested too deeply"):
+        check_source(reward(), humanoid_spec)
+
+
+# -- memory reached unchecked ---------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "body, api",
+    [
+        # sparse tensors (indices unchecked)
+        ("torch.sparse_coo_tensor(i, v, (3,))", "sparse_coo_tensor"),
+        ("torch.sparse_csr_tensor(i, i, v, (3, 3))", "sparse_csr_tensor"),
+        ("torch.sparse_csc_tensor(i, i, v, (3, 3))", "sparse_csc_tensor"),
+        ("torch.sparse_bsr_tensor(i, i, v, (3, 3))", "sparse_bsr_tensor"),
+        ("torch.sparse_bsc_tensor(i, i, v, (3, 3))", "sparse_bsc_tensor"),
+        ("torch.sparse_compressed_tensor(i, i, v, (3, 3))", "sparse_compressed_tensor"),
+        ("torch.sparse.mm(up_proj, up_proj)", "sparse"),
+        ("torch.zeros(3, layout=torch.sparse_coo)", "sparse_coo"),
+        ("up_proj.to_sparse()", "to_sparse"),
+        ("up_proj.to_sparse_csr()", "to_sparse_csr"),
+        ("up_proj.to_sparse_coo()", "to_sparse_coo"),
+        ("up_proj.sparse_mask(up_proj)", "sparse_mask"),
+        ("torch.hspmm(up_proj, up_proj)", "hspmm"),
+        # arbitrary strides and offsets
+        ("torch.as_strided(up_proj, (2,), (1,), 100)", "as_strided"),
+        ("up_proj.as_strided((2,), (1,))", "as_strided"),
+        ("up_proj.as_strided_((2,), (1,))", "as_strided_"),
+        ("torch.as_strided_scatter(up_proj, up_proj, (2,), (1,))", "as_strided_scatter"),
+        ("torch.Tensor.as_strided(up_proj, (2,), (1,))", "as_strided"),
+        ("torch.empty_strided((2,), (0,))", "empty_strided"),
+        ("up_proj.new_empty_strided((2,), (1,))", "new_empty_strided"),
+        ("up_proj.clone().set_(up_proj)", "set_"),
+        # resizing in place
+        ("up_proj.clone().resize_(100)", "resize_"),
+        ("up_proj.clone().resize_as_(up_proj)", "resize_as_"),
+        # raw memory
+        ("torch.frombuffer(b, dtype=torch.uint8)", "frombuffer"),
+        ("torch.from_dlpack(up_proj)", "from_dlpack"),
+        ("up_proj.data_ptr()", "data_ptr"),
+        ("up_proj.storage()", "storage"),
+        ("up_proj.untyped_storage()", "untyped_storage"),
+        # unchecked lengths
+        ("torch.segment_reduce(up_proj, 'sum', lengths=i, unsafe=True)", "segment_reduce"),
+    ],
+)
+def test_unchecked_memory_apis_are_refused(humanoid_spec, body, api):
+    with pytest.raises(UnsafeCodeError) as info:
+        check_source(reward(body=f"x = {body}\nreturn up_proj, {{}}"), humanoid_spec)
+    fb = info.value.feedback
+    assert f"'.{api}' is not allowed: " in fb
+    assert fb.count(f"'.{api}'") == 1  # one problem, said once (the attribute and its path)
+    assert attribute_problem(api) in fb
+    assert any(w in fb for w in ("out of bounds", "raw memory", "uninitialised"))
+
+
+@pytest.mark.parametrize(
+    "header, api",
+    [
+        ("import torch.sparse", "sparse"),
+        ("import torch.sparse as S", "sparse"),
+        ("from torch.sparse import mm", "sparse"),
+        ("from torch import sparse_coo_tensor", "sparse_coo_tensor"),
+        ("from torch import as_strided as view", "as_strided"),
+        ("from torch import frombuffer", "frombuffer"),
+        ("from torch import empty_strided", "empty_strided"),
+    ],
+)
+def test_unchecked_memory_apis_are_refused_on_import(humanoid_spec, header, api):
+    with pytest.raises(UnsafeCodeError) as info:
+        check_source(reward(header="import torch\n" + header), humanoid_spec)
+    assert f"'.{api}' is not allowed: " in info.value.feedback
+
+
+@pytest.mark.parametrize(
+    "body, needle",
+    [
+        ("torch._sparse_sum(up_proj)", "private attribute '._sparse_sum'"),
+        ("torch._index_put_impl_(up_proj, [i], up_proj, False, True)", "private attribute"),
+        ("torch._unsafe_index(up_proj, [i])", "private attribute"),
+        ("torch.import_ir_module_from_buffer(a, b, c, d)", "`torch.import_ir_module_from_buffer`"),
+        ("torch.fork(f, up_proj)", "`torch.fork`"),
+    ],
+)
+def test_other_unchecked_paths_are_refused(humanoid_spec, body, needle):
+    with pytest.raises(UnsafeCodeError) as info:
+        check_source(reward(body=f"x = {body}\nreturn up_proj, {{}}"), humanoid_spec)
+    assert needle in info.value.feedback
+
+
+def test_dense_tensor_api_stays_allowed(humanoid_spec):
+    body = (
+        "a = torch.max(up_proj.unsqueeze(0), dim=0).values\n"
+        "b = up_proj.contiguous().view(-1).stride()\n"
+        "c = torch.empty_like(up_proj).fill_(1.0) + up_proj.new_zeros(up_proj.shape)\n"
+        "d = torch.zeros(3, layout=torch.strided)\n"
+        "return a + c, {'a': a}"
+    )
+    check_source(reward(body=body), humanoid_spec)

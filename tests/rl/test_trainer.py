@@ -109,3 +109,24 @@ def test_ppo_beats_random_policy_on_ant():
     tr.learn(40)
     after = tr.evaluate(200)
     assert after > before + 0.08, (before, after)
+
+
+class _Huge:
+    """A finite float32 reward so large that the critic's squared error overflows."""
+
+    name = "huge"
+
+    def __call__(self, state):
+        x = torch.full_like(state["task_score"], 1e37)
+        return x, {"huge": x}
+
+
+def test_a_diverging_update_fails_the_trainer_before_poisoning_it():
+    cfg = PPOConfig(horizon=4, normalize_reward=False, actor_hidden=[16], critic_hidden=[16])
+    task = make_task("ant", num_envs=4, seed=0)
+    tr = PPOTrainer(task, _Huge(), cfg, seed=0)
+    with pytest.raises(TrainingFailed, match="diverged in epoch 0.*non-finite.*loss_critic = inf"):
+        tr.learn(2)
+    assert tr.failed
+    # the non-finite loss was caught before any optimiser step: parameters are still finite
+    assert all(bool(torch.isfinite(p).all()) for p in tr.actor.parameters())

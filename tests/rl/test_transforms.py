@@ -50,10 +50,16 @@ def test_reward_slot_swaps_and_writes_terms():
     task = make_task("ant", num_envs=4)
     env = make_env(task, builtin_reward("human", task))
     td = env.rollout(2, break_when_any_done=False)
-    assert "progress_reward" in td["next", "reward_terms"].keys()
-    reward_transform(env).set_reward(builtin_reward("sparse", task))
+    slot = reward_transform(env)
+    assert "progress_reward" in slot.term_names
+    terms = slot.terms_of(td["next", "reward_terms"])
+    total = torch.stack(list(terms.values())).sum(0)
+    fallen = td["next", "terminated"].squeeze(-1)  # a fallen ant's total is the death cost
+    assert torch.allclose(total[~fallen], td["next", "reward"].squeeze(-1)[~fallen])
+    slot.set_reward(builtin_reward("sparse", task))
     td = env.rollout(2, break_when_any_done=False)
-    assert list(td["next", "reward_terms"].keys()) == ["task_score"]
+    assert slot.term_names == ["task_score"]
+    assert td["next", "reward_terms"].shape == (4, 2, 1)
     assert torch.equal(td["next", "reward"], td["next", "task_score"])
 
 
@@ -146,3 +152,79 @@ def test_sparse_reward_trains_on_the_per_step_score_not_the_episode_statistic():
     env = make_env(task, SparseReward())
     td = env.rollout(3)
     assert td["next", "step_score"].shape == td["next", "task_score"].shape == (2, 3, 1)
+
+
+class _Float64Huge:
+    name = "float64_huge"
+
+    def __call__(self, state):
+        x = torch.full(state["task_score"].shape, 1e300, dtype=torch.float64)  # finite in float64
+        return x, {"big": x}
+
+
+def test_finiteness_is_checked_after_the_cast_to_float32():
+    task = make_task("ant", num_envs=2)
+    env = make_env(task, _Float64Huge())
+    with pytest.raises(NonFiniteRewardError, match="float64_huge.*float32.*big"):
+        env.rollout(2, break_when_any_done=False)
+
+
+class _Vandal:
+    """Writes into every input it gets, tensors and constants alike."""
+
+    name = "vandal"
+
+    def __call__(self, state):
+        for v in state.values():
+            if isinstance(v, torch.Tensor) and v.dtype.is_floating_point:
+                v.add_(100.0)
+        x = torch.zeros_like(state["task_score"])
+        return x, {"zero": x}
+
+
+def test_a_reward_writing_into_its_inputs_changes_nothing_of_the_task():
+    task = make_task("ant", num_envs=2, seed=0)
+    upper = task.dof_limits_upper.clone()
+    twin = make_task("ant", num_envs=2, seed=0)
+    env = make_env(task, _Vandal(), obs_norm=False)
+    ref = make_env(twin, builtin_reward("sparse", twin), obs_norm=False)
+    torch.manual_seed(0)
+    td = env.rollout(5, break_when_any_done=False)
+    torch.manual_seed(0)
+    td_ref = ref.rollout(5, break_when_any_done=False)
+    assert torch.equal(task.dof_limits_upper, upper)
+    assert torch.equal(td["next", "observation"], td_ref["next", "observation"])
+    assert torch.equal(task.potentials, twin.potentials)
+
+
+class _SlowAfter:
+    """Fine for ``fast`` calls (the probe included), then ``sleep_s`` per call."""
+
+    name = "slow_after"
+
+    def __init__(self, fast, sleep_s, slow_calls=10**9):
+        self.calls, self.fast, self.sleep_s, self.slow_calls = 0, fast, sleep_s, slow_calls
+
+    def __call__(self, state):
+        import time
+
+        self.calls += 1
+        if self.fast < self.calls <= self.fast + self.slow_calls:
+            time.sleep(self.sleep_s)
+        x = torch.zeros_like(state["task_score"])
+        return x, {"zero": x}
+
+
+def test_a_reward_slower_than_its_limit_per_step_fails_naming_the_times():
+    from roska.rl.transforms import RewardTooSlowError
+
+    task = make_task("ant", num_envs=2)
+    env = make_env(task, _SlowAfter(fast=3, sleep_s=0.03), reward_max_step_ms=10)
+    with pytest.raises(RewardTooSlowError, match=r"slow_after.*took \d+ ms per step.*limit 10 ms"):
+        env.rollout(10, break_when_any_done=False)
+
+
+def test_one_slow_step_is_a_hiccup_not_a_failure():
+    task = make_task("ant", num_envs=2)
+    env = make_env(task, _SlowAfter(fast=3, sleep_s=0.03, slow_calls=2), reward_max_step_ms=10)
+    env.rollout(10, break_when_any_done=False)  # two slow steps in a row: not three

@@ -1,0 +1,9 @@
+# Baseline with ROSKA's sequential budget: one policy on the human-designed reward for as many
+# epochs as ROSKA's final policy trains in sequence at the same scale (metrics.sequential_epochs
+# of the roska row, method.compare; scale=paper: 500 + 2500 + 4 x (200 + 300 + 2500) = 15000)
+defaults:
+  - human
+  - _self_
+name: human_seq
+description: PPO on the human-designed reward, as long as ROSKA's final policy trains in sequence
+epochs: sequential

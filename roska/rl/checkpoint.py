@@ -1,0 +1,272 @@
+"""Self-describing policy checkpoints: what acting needs, and what it takes to rebuild it.
+
+A policy file (:func:`save_policy`) is a ``torch.save`` of plain data and tensors, loadable with
+``torch.load(path, weights_only=True)``::
+
+    {"format": 1,
+     "meta": {"format": 1, "roska_version": "0.1.0", "task": "ant", "task_kwargs": {...},
+              "description": "...", "observation_dim": 60, "action_dim": 8,
+              "ppo": {...PPOConfig as a dict...},
+              "obs_norm": {"clip": 5.0, "eps": 1e-8}},
+     "actor": {...}, "critic": {...}, "obs_norm": {...}, "value_norm": {...}}
+
+``actor``, ``critic``, ``obs_norm`` and ``value_norm`` are the trainer state's entries
+(:meth:`~roska.rl.trainer.PPOTrainer.state_dict`; ``{}`` where disabled). The optimiser, the
+counters and the per-copy return normaliser are left out, so the file does not depend on how
+many copies trained it. :func:`~roska.rl.evaluate.evaluate_policy` takes it as it takes a
+trainer state.
+
+:func:`load_policy` reads such a file, a run directory (its ``best/policy.pt``), or a plain
+trainer state inside a run directory (what runs write today: the description then comes from
+the run's ``config.yaml``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import os
+import pickle
+import zipfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import torch
+from torchrl.modules import ProbabilisticActor
+
+from roska.config import PPOConfig
+from roska.envs.base import BatchedTask
+from roska.rl.trainer import build_actor_critic
+from roska.rl.transforms import RunningObsNorm
+
+#: version of the policy-file layout
+POLICY_FORMAT = 1
+#: the trainer-state entries a policy file keeps
+POLICY_KEYS = ("actor", "critic", "obs_norm", "value_norm")
+
+
+class PolicyLoadError(RuntimeError):
+    """A policy could not be loaded: missing file, not a roska run, or a damaged checkpoint."""
+
+
+def _roska_version() -> str:
+    try:
+        return importlib.metadata.version("roska")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def policy_meta(
+    task_name: str,
+    task_kwargs: Mapping[str, Any],
+    ppo_cfg: PPOConfig,
+    observation_dim: int,
+    action_dim: int,
+    description: str = "",
+) -> dict[str, Any]:
+    """The description a policy file carries (plain data: str, numbers, lists, dicts)."""
+    probe = RunningObsNorm(1)
+    return {
+        "format": POLICY_FORMAT,
+        "roska_version": _roska_version(),
+        "task": str(task_name),
+        "task_kwargs": dict(task_kwargs),
+        "description": str(description),
+        "observation_dim": int(observation_dim),
+        "action_dim": int(action_dim),
+        "ppo": dataclasses.asdict(ppo_cfg),
+        # RunningObsNorm's constructor settings (not part of its state dict)
+        "obs_norm": {"clip": probe.clip, "eps": probe.eps},
+    }
+
+
+#: the self-describing policy file a run writes into ``best/`` (beside the trainer state
+#: ``policy.pt``, whose hash the run's records verify)
+ACTOR_FILE = "actor.pt"
+
+
+def save_policy(path: str | os.PathLike, trainer_state: Mapping[str, Any],
+                meta: Mapping[str, Any]) -> None:
+    """Write a policy file from a trainer state and :func:`policy_meta` (atomically)."""
+    path = os.fspath(path)
+    obj = {"format": POLICY_FORMAT, "meta": dict(meta)}
+    for key in POLICY_KEYS:
+        obj[key] = {k: v.detach().clone() for k, v in (trainer_state.get(key) or {}).items()}
+    tmp = path + ".tmp"
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+@dataclasses.dataclass
+class LoadedPolicy:
+    """A policy loaded by :func:`load_policy`.
+
+    Attributes:
+        path: the file it was read from.
+        meta: its description (:func:`policy_meta`).
+        state: ``actor``, ``critic``, ``obs_norm``, ``value_norm`` (a state
+            :class:`~roska.rl.evaluate.DeterministicPolicy` and
+            :func:`~roska.rl.evaluate.evaluate_policy` take).
+        actor: the Gaussian actor with its weights (``actor.module[0].module`` is the network
+            ``obs -> (mean, std)``).
+        obs_norm: the observation normaliser with its statistics (``None``: trained without).
+        ppo: the PPO config it was trained with.
+    """
+
+    path: Path
+    meta: dict[str, Any]
+    state: dict[str, Any]
+    actor: ProbabilisticActor
+    obs_norm: RunningObsNorm | None
+    ppo: PPOConfig
+
+    @property
+    def task_name(self) -> str:
+        return self.meta["task"]
+
+    @property
+    def task_kwargs(self) -> dict[str, Any]:
+        return dict(self.meta["task_kwargs"])
+
+    @property
+    def observation_dim(self) -> int:
+        return int(self.meta["observation_dim"])
+
+    @property
+    def action_dim(self) -> int:
+        return int(self.meta["action_dim"])
+
+    def make_task(self, num_envs: int, **overrides: Any) -> BatchedTask:
+        """The policy's task with ``num_envs`` copies (its kwargs, updated by ``overrides``)."""
+        from roska.envs.registry import make_task
+
+        task = make_task(self.task_name, num_envs=num_envs, **{**self.task_kwargs, **overrides})
+        if (task.observation_dim, task.action_dim) != (self.observation_dim, self.action_dim):
+            task.close()
+            raise PolicyLoadError(
+                f"{self.path}: the policy expects observations of {self.observation_dim} and "
+                f"actions of {self.action_dim}, the task {self.task_name!r} has "
+                f"{task.observation_dim} and {task.action_dim}"
+            )
+        return task
+
+    def deterministic(self) -> Any:
+        """Its :class:`~roska.rl.evaluate.DeterministicPolicy` (``obs [N, O] -> action [N, A]``)."""
+        from roska.rl.evaluate import DeterministicPolicy
+
+        return DeterministicPolicy(self.state, self.observation_dim, self.action_dim, self.ppo)
+
+
+def _ppo_from(d: Mapping[str, Any]) -> PPOConfig:
+    """A :class:`PPOConfig` from a dict (keys it does not know are ignored)."""
+    known = {f.name for f in dataclasses.fields(PPOConfig)}
+    return PPOConfig(**{k: v for k, v in d.items() if k in known})
+
+
+def _read(path: Path) -> Any:
+    if not path.is_file():
+        raise PolicyLoadError(f"{path}: no such checkpoint file")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except (RuntimeError, EOFError, OSError, pickle.UnpicklingError, zipfile.BadZipFile,
+            ValueError) as err:
+        raise PolicyLoadError(
+            f"{path}: not a readable roska checkpoint (truncated or damaged?): "
+            f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
+        ) from err
+
+
+def _run_dir_of(path: Path) -> Path | None:
+    """The run directory holding ``path`` (the nearest parent with a ``config.yaml``)."""
+    for parent in path.resolve().parents:
+        if (parent / "config.yaml").is_file():
+            return parent
+    return None
+
+
+def meta_from_run(run_dir: str | os.PathLike) -> dict[str, Any]:
+    """:func:`policy_meta` of a run's policies, from its ``config.yaml`` (task, kwargs, PPO);
+    the sizes from a one-copy instance of the task."""
+    from omegaconf import OmegaConf
+
+    from roska.envs.registry import make_task
+
+    cfg_path = Path(run_dir) / "config.yaml"
+    try:
+        cfg = OmegaConf.to_container(OmegaConf.load(cfg_path), resolve=True)
+        task_cfg, ppo = cfg["task"], _ppo_from(cfg.get("ppo") or {})
+        name, kwargs = task_cfg["name"], dict(task_cfg.get("kwargs") or {})
+    except Exception as err:
+        raise PolicyLoadError(
+            f"{cfg_path}: not a roska run's config (task.name, task.kwargs, ppo): {err}"
+        ) from err
+    task = make_task(name, num_envs=1, **kwargs)
+    try:
+        dims = task.observation_dim, task.action_dim
+    finally:
+        task.close()
+    return policy_meta(name, kwargs, ppo, *dims, description=task_cfg.get("description", ""))
+
+
+def load_policy(path_or_run_dir: str | os.PathLike) -> LoadedPolicy:
+    """Load a policy: a :func:`save_policy` file, a run directory, or a run's trainer state.
+
+    A run directory means its ``best/actor.pt`` (the self-describing file runs write beside
+    the trainer state), else its ``best/policy.pt``. A plain trainer state (no ``"format"``, as
+    runs write today) is described by the ``config.yaml`` of the run directory holding it.
+    The result does not depend on the number of copies that trained it.
+
+    Raises:
+        PolicyLoadError: a missing file, a directory that is not a roska run, a damaged
+            checkpoint or one that does not fit its description; the message names the file.
+    """
+    p = Path(path_or_run_dir)
+    if p.is_dir() and (p / "best" / ACTOR_FILE).is_file():
+        p = p / "best" / ACTOR_FILE
+    if p.is_dir():
+        f = p / "best" / "policy.pt"
+        if not f.is_file():
+            what = "a roska run directory" if (p / "config.yaml").is_file() else "not a roska run"
+            raise PolicyLoadError(
+                f"{p}: {what} without a best policy ({f} is missing; a run writes it when "
+                "its first candidate finishes)"
+            )
+        p = f
+    elif not p.exists():
+        raise PolicyLoadError(f"{p}: no such run directory or checkpoint file")
+    obj = _read(p)
+    if not isinstance(obj, Mapping) or "actor" not in obj:
+        raise PolicyLoadError(f"{p}: not a roska policy checkpoint (no 'actor' entry)")
+    if "format" in obj:
+        if obj["format"] != POLICY_FORMAT:
+            raise PolicyLoadError(
+                f"{p}: policy format {obj['format']!r}; this roska reads format {POLICY_FORMAT}"
+            )
+        meta = dict(obj["meta"])
+    else:
+        run = _run_dir_of(p)
+        if run is None:
+            raise PolicyLoadError(
+                f"{p}: a trainer state without a description, and no run directory "
+                "(config.yaml) above it to describe it"
+            )
+        meta = meta_from_run(run)
+    state = {k: dict(obj.get(k) or {}) for k in POLICY_KEYS}
+    try:
+        ppo = _ppo_from(meta["ppo"])
+        obs_dim, act_dim = int(meta["observation_dim"]), int(meta["action_dim"])
+        actor, _ = build_actor_critic(obs_dim, act_dim, ppo)
+        actor.load_state_dict(state["actor"])
+        norm = None
+        if state["obs_norm"]:
+            opts = meta.get("obs_norm") or {}
+            norm = RunningObsNorm(obs_dim, **opts)
+            norm.load_state_dict(state["obs_norm"])
+    except (KeyError, RuntimeError, TypeError, ValueError) as err:
+        raise PolicyLoadError(
+            f"{p}: the checkpoint does not fit its description "
+            f"({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''})"
+        ) from err
+    actor.eval()
+    return LoadedPolicy(path=p, meta=meta, state=state, actor=actor, obs_norm=norm, ppo=ppo)

@@ -1,0 +1,277 @@
+"""Who owns a run directory, and which config it holds.
+
+* :class:`RunLock`: a run (new or resumed) holds an exclusive ``flock`` on ``<run dir>/.lock``
+  for its whole life, with its PID and host written in the file. A second run on the same
+  directory fails at once naming the holder; the kernel drops the lock with the process, so a
+  killed run never leaves a stale one.
+* :func:`check_new_run_dir`: a new run starts only in an empty directory; a directory that
+  holds a run (its ``config.yaml``) is refused, naming the keys that differ, or, for the same
+  config, saying to resume it.
+* :func:`resume_config`: ``resume=DIR`` takes the run's own ``config.yaml`` and applies only the
+  overrides that do not change the experiment (:data:`SAFE_KEYS`); any other is refused, naming
+  the keys.
+"""
+
+from __future__ import annotations
+
+import datetime
+import errno
+import fcntl
+import json
+import os
+import socket
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from roska.config import Config, ConfigError, to_dataclass
+
+#: keys that do not change the experiment (where the jobs run, how the LLM is reached, what is
+#: logged or shown): a resumed run accepts overrides of these, and a directory's config is
+#: compared without them. ``executor`` and its keys: results are identical on every executor.
+SAFE_KEYS = (
+    "llm.api_base",
+    "llm.api_key_env",
+    "llm.replay",
+    "llm.timeout_s",
+    "llm.max_retries",
+    "executor",
+    "progress",
+    "logger",
+    "mujoco_threads",
+)
+#: compared neither: where the run resumes from
+IGNORED_KEYS = (*SAFE_KEYS, "resume")
+#: entries a fresh directory may hold (Hydra's own output, and the lock)
+_FRESH = (".lock", ".hydra")
+
+
+class RunDirError(ConfigError):
+    """The run directory cannot be used as asked (another run's, or needs ``resume=``)."""
+
+
+class RunLocked(RunDirError):
+    """Another live process holds the run directory's lock."""
+
+
+def _is_under(key: str, prefixes: Iterable[str]) -> bool:
+    return any(key == p or key.startswith(p + ".") for p in prefixes)
+
+
+# -- the lock ------------------------------------------------------------------------------------
+_HELD: dict[str, list[int]] = {}  # lock file (real path) -> [fd, depth], this process's locks
+
+
+class RunLock:
+    """An exclusive, process-lifetime lock on a run directory (``<run_dir>/.lock``).
+
+    Re-entrant within a process (``main`` and the orchestrator both take it); released when
+    the outermost holder exits, or when the process dies.
+
+    Raises:
+        RunLocked: (on entry) another process holds it; names its PID and host.
+    """
+
+    def __init__(self, run_dir: str | os.PathLike[str]) -> None:
+        self.run_dir = Path(run_dir)
+        self.path = self.run_dir / ".lock"
+        self._key: str | None = None
+
+    def acquire(self) -> RunLock:
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        key = os.path.realpath(self.path)
+        if key in _HELD:
+            _HELD[key][1] += 1
+            self._key = key
+            return self
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+        except OSError as err:
+            raise RunDirError(f"{self.path}: cannot open the run directory's lock ({err})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as err:
+            holder = _holder(fd)
+            os.close(fd)
+            if err.errno not in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                raise RunDirError(f"{self.path}: cannot lock the run directory ({err})") from None
+            raise RunLocked(
+                f"{self.run_dir} is in use by another roska run ({holder}); wait for it to end "
+                "or stop it (the lock goes with its process), or choose another directory"
+            ) from None
+        os.ftruncate(fd, 0)
+        info = {"pid": os.getpid(), "host": socket.gethostname(),
+                "since": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
+        os.write(fd, (json.dumps(info) + "\n").encode())
+        _HELD[key] = [fd, 1]
+        self._key = key
+        return self
+
+    def release(self) -> None:
+        key, self._key = self._key, None
+        held = _HELD.get(key) if key is not None else None
+        if held is None:
+            return
+        held[1] -= 1
+        if held[1] == 0:
+            del _HELD[key]
+            fcntl.flock(held[0], fcntl.LOCK_UN)
+            os.close(held[0])
+
+    def __enter__(self) -> RunLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def _holder(fd: int) -> str:
+    try:
+        os.lseek(fd, 0, os.SEEK_SET)
+        info = json.loads(os.read(fd, 4096).decode() or "{}")
+        return f"PID {info['pid']} on {info.get('host', '?')}, since {info.get('since', '?')}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "PID unknown: it has not written the lock file yet"
+
+
+# -- configs -------------------------------------------------------------------------------------
+def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    if isinstance(data, Mapping):
+        out: dict[str, Any] = {}
+        for k, v in data.items():
+            out.update(_flat(v, f"{prefix}{k}."))
+        if not data and prefix:
+            out[prefix[:-1]] = {}
+        return out
+    return {prefix[:-1]: data}
+
+
+def _container(cfg: Any) -> Any:
+    if isinstance(cfg, Config):
+        cfg = OmegaConf.structured(cfg)
+    if OmegaConf.is_config(cfg):
+        return OmegaConf.to_container(cfg, resolve=True)
+    return cfg
+
+
+def load_saved_config(run_dir: Path) -> DictConfig:
+    """The run's ``config.yaml`` over the schema's defaults (keys added since are defaults)."""
+    saved = run_dir / "config.yaml"
+    if not saved.exists():
+        raise ConfigError(f"resume: {saved} not found (not a roska run directory?)")
+    try:
+        return OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.load(saved))
+    except Exception as err:  # YAML errors, keys the schema no longer has
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise ConfigError(
+            f"{saved}: unreadable as a roska config ({type(err).__name__}: {first}); restore it "
+            "from .hydra/config.yaml in the same directory, or start a new run"
+        ) from None
+
+
+def config_diff(old: Any, new: Any, ignore: Sequence[str] = IGNORED_KEYS) -> list[str]:
+    """The keys (dotted, sorted) whose values differ between two configs, with both values.
+
+    ``ignore``d keys (and keys under them) are left out.
+    """
+    a, b = _flat(_container(old)), _flat(_container(new))
+    out = []
+    for k in sorted(set(a) | set(b)):
+        if _is_under(k, ignore):
+            continue
+        if a.get(k, "<absent>") != b.get(k, "<absent>"):
+            out.append(f"{k} ({_short(a.get(k, '<absent>'))} -> {_short(b.get(k, '<absent>'))})")
+    return out
+
+
+def _short(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _fresh(run_dir: Path) -> bool:
+    return all(e.name in _FRESH or (e.is_file() and e.suffix == ".log")
+               for e in run_dir.iterdir())
+
+
+def check_new_run_dir(run_dir: Path, cfg: Config) -> None:
+    """Refuse to start a new run in a directory that holds anything but Hydra's own files.
+
+    Raises:
+        RunDirError: the directory holds a run of another config (names the differing keys),
+            a run of the same config (use ``resume=``), or other files.
+    """
+    if not run_dir.exists() or _fresh(run_dir):
+        return
+    if not (run_dir / "config.yaml").exists():
+        raise RunDirError(
+            f"{run_dir} is not empty and holds no roska run (no config.yaml); a new run starts "
+            "in an empty directory: choose another hydra.run.dir"
+        )
+    diff = config_diff(load_saved_config(run_dir), cfg)
+    if diff:
+        raise RunDirError(
+            f"{run_dir} holds a run of another config, which differs in: {'; '.join(diff)}. "
+            "Choose another hydra.run.dir (a run directory holds one run)"
+        )
+    raise RunDirError(
+        f"{run_dir} already holds a run of this config; continue it with resume={run_dir} "
+        "(a run directory with records is never reused by a new run)"
+    )
+
+
+def resume_config(run_dir: Path, dcfg: DictConfig, overrides: Sequence[str]) -> Config:
+    """The resumed run's config: its ``config.yaml`` with the safe command-line overrides.
+
+    Args:
+        run_dir: the run directory (``resume=``).
+        dcfg: the config Hydra composed for this command line.
+        overrides: the command line's overrides (``HydraConfig.get().overrides.task``).
+
+    Raises:
+        ConfigError: ``config.yaml`` is missing or unreadable, or an override would change the
+            experiment (names the keys and the ones that are accepted).
+    """
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    merged = load_saved_config(run_dir)
+    refused = []
+    for o in OverridesParser.create().parse_overrides(list(overrides)):
+        key = o.key_or_group
+        if key == "resume":
+            continue
+        if o.package is None and not o.is_delete() and _is_under(key, SAFE_KEYS):
+            OmegaConf.update(merged, key, OmegaConf.select(dcfg, key), merge=False)
+            continue
+        sentinel = object()
+        old = OmegaConf.select(merged, key, default=sentinel)
+        new = OmegaConf.select(dcfg, key, default=sentinel)
+        same = (o.package is None and not o.is_delete() and old is not sentinel
+                and new is not sentinel and _container(old) == _container(new))
+        if not same:
+            refused.append(o.input_line or key)
+    if refused:
+        raise ConfigError(
+            f"resume: {', '.join(refused)} would change the experiment of {run_dir} (its "
+            f"config.yaml holds the run's config); a resumed run accepts only overrides of "
+            f"{', '.join(k + ('.*' if k == 'executor' else '') for k in SAFE_KEYS)}. Start a "
+            "new run (another hydra.run.dir) for another config"
+        )
+    cfg = to_dataclass(merged)
+    cfg.resume = None
+    return cfg
+
+
+__all__ = [
+    "IGNORED_KEYS",
+    "SAFE_KEYS",
+    "RunDirError",
+    "RunLock",
+    "RunLocked",
+    "check_new_run_dir",
+    "config_diff",
+    "load_saved_config",
+    "resume_config",
+]
