@@ -3,7 +3,9 @@
 Same work in every row: nets [256, 128] (actor and critic), 4096 frames per batch, 5 PPO epochs
 of minibatches of 512, GAE(0.99, 0.95), clipped objective.
 
-  roska     : PPOTrainer on the natively batched task (256 copies x horizon 16 by default)
+  roska     : PPOTrainer on the natively batched task (256 copies x horizon 16 by default), on
+              the same robot as the peers (Gymnasium's humanoid.xml; ``--model isaac``: roska's
+              IsaacGym-like humanoid, whose physics is ~3x cheaper)
   torchrl   : torchrl's standard PPO recipe on GymEnv("Humanoid-v5") (Collector, GAE,
               ClipPPOLoss, Adam), written here from torchrl's public API
   sb3       : stable-baselines3 PPO("MlpPolicy", "Humanoid-v5", n_steps=4096, batch_size=512,
@@ -34,7 +36,7 @@ EPOCHS = 5
 HIDDEN = [256, 128]
 
 
-def bench_roska(batches: int, update_threads: int, n: int) -> dict:
+def bench_roska(batches: int, update_threads: int, n: int, model: str) -> dict:
     from roska.config import PPOConfig
     from roska.envs import make_task
     from roska.reward.builtin import builtin_reward
@@ -44,7 +46,7 @@ def bench_roska(batches: int, update_threads: int, n: int) -> dict:
         horizon=FRAMES // n, ppo_epochs=EPOCHS, minibatch_size=MB, actor_hidden=HIDDEN,
         critic_hidden=HIDDEN, lr_schedule="constant", update_threads=update_threads,
     )
-    task = make_task("humanoid", num_envs=n, seed=0, nthread=2)
+    task = make_task("humanoid", num_envs=n, seed=0, nthread=2, model=model)
     tr = PPOTrainer(task, builtin_reward("human", task), cfg, seed=0)
     tr.learn(1)  # warm-up
     split = {"collect_s": 0.0, "policy_s": 0.0, "gae_s": 0.0, "update_s": 0.0}
@@ -161,12 +163,12 @@ def bench_sb3(batches: int) -> dict:
     return {"frames_per_s": batches * FRAMES / total}
 
 
-def bench_physics(n: int, seconds: float) -> dict:
+def bench_physics(n: int, seconds: float, model: str) -> dict:
     from env_throughput import physics_rows
 
     from roska.envs import make_task
 
-    task = make_task("humanoid", num_envs=1)
+    task = make_task("humanoid", num_envs=1, model=model)
     rows = physics_rows(task.model, n, task.frame_skip, seconds, task.termination_height)
     return {"rollout_2t_steps_per_s": rows["rollout_2t"], "rollout_1t_steps_per_s": rows["rollout_1t"]}
 
@@ -176,17 +178,22 @@ def main() -> None:
     p.add_argument("--batches", type=int, default=6)
     p.add_argument("--update-threads", type=int, default=1)
     p.add_argument("--num-envs", type=int, default=256, help="roska copies (horizon = 4096 / this)")
+    p.add_argument(
+        "--model", default="gymnasium", choices=["gymnasium", "isaac"],
+        help="roska's humanoid robot: gymnasium (default: Humanoid-v5's model, as the peers run) "
+        "or isaac (roska's default robot, cheaper physics)",
+    )
     p.add_argument("--skip-torchrl", action="store_true")
     p.add_argument("--skip-sb3", action="store_true")
     args = p.parse_args()
     sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
-    res = {"physics": bench_physics(args.num_envs, 4.0)}
-    res["roska"] = bench_roska(args.batches, args.update_threads, args.num_envs)
+    res = {"physics": bench_physics(args.num_envs, 4.0, args.model)}
+    res["roska"] = bench_roska(args.batches, args.update_threads, args.num_envs, args.model)
     if not args.skip_torchrl:
         res["torchrl"] = bench_torchrl(args.batches)
     if not args.skip_sb3:
         res["sb3"] = bench_sb3(args.batches)
-    print(f"# PPO on humanoid, {FRAMES} frames/batch, {EPOCHS} epochs, minibatch {MB}, nets {HIDDEN}; "
+    print(f"# PPO on humanoid (roska: model={args.model}), {FRAMES} frames/batch, {EPOCHS} epochs, minibatch {MB}, nets {HIDDEN}; "
           f"{platform.machine()}, {os.cpu_count()} cores, torch {torch.__version__}")
     print(f"{'row':10s}{'frames/s':>12s}{'collect f/s':>14s}{'update f/s':>14s}")
     for k, v in res.items():
@@ -206,7 +213,8 @@ def main() -> None:
     if "sb3" in res:
         ratios["roska_vs_sb3"] = res["roska"]["frames_per_s"] / res["sb3"]["frames_per_s"]
     print("ratios: " + ", ".join(f"{k} {v:.2f}" for k, v in ratios.items()))
-    print(json.dumps({"benchmark": "ppo_throughput", "results": res, "ratios": ratios}))
+    print(json.dumps({"benchmark": "ppo_throughput", "model": args.model, "results": res,
+                      "ratios": ratios}))
 
 
 if __name__ == "__main__":
