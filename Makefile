@@ -12,9 +12,9 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $@
 
-# the tests also exercise the optional faces: SB3, MP4 video, ONNX export
+# the tests also exercise the optional faces: SB3, MP4 video, ONNX export, the joblib launcher, W&B
 $(VENV)/.test-installed: $(VENV)/.installed
-	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,sb3,video,onnx]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,sb3,video,onnx,sweep,wandb]'
 	touch $@
 
 setup: $(VENV)/.installed
@@ -36,6 +36,8 @@ $(VENV)/.bench: $(VENV)/.installed benchmarks/requirements.txt
 bench: $(VENV)/.bench
 	$(PY) benchmarks/env_throughput.py
 	$(PY) benchmarks/ppo_throughput.py
+	$(PY) benchmarks/update_threads.py
+	$(PY) benchmarks/coevolution_overhead.py --scale small --override scale.rounds=2 --override scale.samples=3
 
 clean:
 	rm -rf outputs multirun benchmarks/out

@@ -9,11 +9,16 @@ defaults:
   - _self_
 
 seed: 0
-# csv | tensorboard | both | none (torchrl loggers, written under the run directory)
+# csv | tensorboard | both | wandb | none (torchrl loggers, written under the run directory;
+# wandb needs the wandb extra, and logs the jobs' scalars to CSV)
 logger: csv
 progress: true
 # threads of mujoco.batch while collecting (torch uses one then; ppo.update_threads while updating)
 mujoco_threads: 2
+# torch's intra-op threads in every process of the run, set at start-up whatever the launcher's
+# OMP_NUM_THREADS: the same seed gives the same numbers under the basic, joblib and submitit
+# launchers
+torch_threads: 1
 
 # a default directory is never another run's: the time to the second, then 6 random hex digits
 # (roska_unique, registered by roska.main; one value per process, shared by a sweep's jobs)

@@ -42,12 +42,16 @@ class TaskConfig:
     """A task: its registered name, the instruction the designer receives, constructor kwargs.
 
     ``description`` is the language instruction put into the designer's prompt; empty: the task
-    class's own description.
+    class's own description. ``module``: your own task's module (a dotted name importable from
+    the current directory, or the path of a ``.py`` file) that registers it with
+    :func:`roska.envs.register_task`; imported at start-up and by every training worker before
+    the task is built (empty: a task of roska's or of an installed ``roska.tasks`` entry point).
     """
 
     name: str = "ant"
     description: str = ""
     kwargs: dict[str, Any] = field(default_factory=dict)
+    module: str = ""
 
 
 @dataclass
@@ -494,13 +498,38 @@ def _compose_row(name: str, search: tuple[str, ...], live: bool) -> MethodConfig
 
 
 @dataclass
+class PriceConfig:
+    """``llm.price``: what a model's tokens cost, in US dollars per million tokens.
+
+    Set either (the other is then 0) to override litellm's cost map: ``llm.price.prompt_per_1m=
+    0.15 llm.price.completion_per_1m=0.6``. Both unset: litellm's price (0.0, with a note, for a
+    model it does not know).
+    """
+
+    prompt_per_1m: float | None = None
+    completion_per_1m: float | None = None
+
+    @property
+    def is_set(self) -> bool:
+        return self.prompt_per_1m is not None or self.completion_per_1m is not None
+
+    def validate(self) -> None:
+        for key in ("prompt_per_1m", "completion_per_1m"):
+            v = getattr(self, key)
+            _check(v is None or 0 <= v < float("inf"), f"llm.price.{key}",
+                   f"must be a finite price >= 0 (US dollars per million tokens), got {v}")
+
+
+@dataclass
 class LLMConfig:
     """The reward designer: ``offline`` (embedded, seeded) or a litellm model string.
 
     ``cache`` records every litellm response under ``cache_dir`` (default: the run directory's
     ``llm_cache/``); ``replay`` answers from that cache only (no API call, no key; a request
     never recorded is an error). ``max_tokens`` caps each completion (``None``: the provider's
-    default).
+    default). ``api_key_env`` names the variable holding the key (``None``: the provider's
+    usual one; ``""``: no key, for a server that needs none); a model served at a local
+    ``api_base`` (localhost, 127.0.0.1, ::1) needs no key unless ``api_key_env`` names one.
     """
 
     provider: str = "offline"
@@ -520,6 +549,12 @@ class LLMConfig:
     # files designer only (provider: files): the directory whose *.md replies and *.py reward
     # files are the replies, in name order, K per request, cycling
     path: str = ""
+    # litellm only: US dollars per million tokens, in place of litellm's cost map (for models
+    # it does not price: local servers, new models); unset (None): litellm's price, if any
+    price: PriceConfig = field(default_factory=PriceConfig)
+
+    def validate(self) -> None:
+        self.price.validate()
 
 
 @dataclass
@@ -549,6 +584,8 @@ class EvalConfig:
         _check(self.retrain_seeds >= 0, "eval.retrain_seeds", "must be >= 0")
 
 
+#: run-level and job loggers (:func:`roska.rl.loggers.make_logger_for`)
+LOGGERS = ("csv", "tensorboard", "both", "wandb", "none")
 #: where candidates train (:func:`roska.evolution.executors.make_executor`)
 EXECUTORS = ("isolated", "pool", "inprocess", "ray")
 
@@ -614,6 +651,15 @@ class Config:
     ``resume``: a run directory of an interrupted run; its own ``config.yaml`` is used and the
     run continues there from its last completed candidate. Only overrides that do not change
     the experiment are applied (:data:`roska.rundir.SAFE_KEYS`); any other is refused.
+
+    ``torch_threads``: torch's intra-op threads in every process of the run (the run's own and
+    each training worker's), set at start-up whatever ``OMP_NUM_THREADS`` the launcher left
+    (Hydra's joblib launcher sets 1): some CPU kernels round differently with another count,
+    so a seed gives the same numbers under any launcher. Collection runs with one thread and
+    updates with ``ppo.update_threads`` inside that.
+    ``logger``: :data:`LOGGERS`; ``wandb`` (the ``wandb`` extra) logs the run-level records to
+    Weights & Biases (``WANDB_MODE=offline``: to files under the run directory only) and the
+    jobs' scalars to CSV.
     """
 
     task: TaskConfig = field(default_factory=TaskConfig)
@@ -629,8 +675,10 @@ class Config:
     logger: str = "csv"
     progress: bool = True
     mujoco_threads: int = 2
+    torch_threads: int = 1
 
     def validate(self) -> None:
+        self.llm.validate()
         self.ppo.validate()
         self.scale.validate()
         self.method.validate()
@@ -638,11 +686,19 @@ class Config:
         self.reward.validate()
         self.eval.validate()
         _check(
-            self.logger in ("csv", "tensorboard", "both", "none"),
+            self.logger in LOGGERS,
             "logger",
-            f"must be csv, tensorboard, both or none, got {self.logger!r}",
+            f"must be one of {', '.join(LOGGERS)}, got {self.logger!r}",
         )
         _check(self.mujoco_threads >= 0, "mujoco_threads", "must be >= 0")
+        if self.logger == "wandb":
+            import importlib.util
+
+            _check(importlib.util.find_spec("wandb") is not None, "logger",
+                   "logger=wandb needs the wandb package: pip install 'roska[wandb]' (or pip "
+                   "install wandb)")
+        _check(self.torch_threads >= 1, "torch_threads",
+               f"must be >= 1 (fixed in every process of the run), got {self.torch_threads}")
         _check(0 <= self.seed < 2**31, "seed", f"must be in [0, 2**31), got {self.seed}")
 
 

@@ -30,8 +30,9 @@ from roska.evolution.orchestrator import CoEvolution, RoundFailed
 from roska.evolution.workers import WorkerLimits
 from roska.llm.base import LLMError
 from roska.llm.factory import make_designer
+from roska.procs import fix_torch_threads
 from roska.records import CorruptRecord, RecordError, Summary
-from roska.rl.loggers import make_logger_for
+from roska.rl.loggers import close_logger, make_logger_for
 from roska.rundir import RunLock, check_new_run_dir, resume_config
 
 log = logging.getLogger(__name__)
@@ -88,9 +89,14 @@ def run(cfg: Config, run_dir: Path, resumed: bool = False) -> Summary:
     """Run ``cfg`` with outputs under ``run_dir``, holding its lock; returns the summary.
 
     A new run (``resumed=False``) needs an empty directory; a resumed run that had finished
-    returns its summary and runs nothing.
+    returns its summary and runs nothing. The process's torch threads are fixed first
+    (``cfg.torch_threads``; the workers fix theirs alike), whatever the launcher left.
     """
-    task_class(cfg.task.name)  # an unknown task fails here, before anything runs
+    fix_torch_threads(cfg.torch_threads)
+    try:
+        task_class(cfg.task.name, cfg.task.module)  # imports task.module; an unknown task fails here
+    except KeyError as err:
+        raise ConfigError(f"task.name: {err.args[0] if err.args else err}") from None
     with RunLock(run_dir):
         if not resumed:
             check_new_run_dir(run_dir, cfg)
@@ -104,7 +110,8 @@ def run(cfg: Config, run_dir: Path, resumed: bool = False) -> Summary:
         logger = make_logger_for(cfg.logger, run_dir)
         e = cfg.executor
         limits = WorkerLimits(e.memory_gb, e.stall_timeout_s, e.stall_factor)
-        executor = make_executor(e.kind, e.workers, e.address, limits)
+        executor = make_executor(e.kind, e.workers, e.address, limits,
+                                 threads=cfg.torch_threads)
         total = cfg.method.num_rounds(cfg.scale) * cfg.method.num_samples(cfg.scale)
         try:
             with tqdm(total=total, desc=f"{cfg.task.name}/{cfg.method.name}", unit="cand",
@@ -114,6 +121,7 @@ def run(cfg: Config, run_dir: Path, resumed: bool = False) -> Summary:
                 return runner.run()
         finally:
             executor.close()
+            close_logger(logger)
 
 
 def resolve(

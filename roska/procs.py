@@ -68,3 +68,20 @@ def describe_exit(exitcode: int | None) -> str:
             name = f"signal {-exitcode}"
         return f"killed by {name}"
     return f"exited with status {exitcode}"
+
+
+def fix_torch_threads(n: int) -> None:
+    """Set torch's intra-op threads of this process to ``n`` (``n <= 0``: leave them).
+
+    torch's default follows ``OMP_NUM_THREADS`` (Hydra's joblib launcher sets 1 in its
+    workers) or the machine's cores, and some CPU kernels round differently with another
+    count: every roska process (the run's, each training worker) calls this at start-up with
+    the config's ``torch_threads`` so that a seed gives the same numbers under any launcher.
+    The environment is left as it is.
+    """
+    if n <= 0:
+        return
+    import torch
+
+    if torch.get_num_threads() != n:
+        torch.set_num_threads(n)

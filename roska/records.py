@@ -532,7 +532,13 @@ class BestEntry(Record):
 
 @dataclasses.dataclass
 class LLMUsage(Record):
-    """What the designer was asked and what it cost."""
+    """What the designer was asked and what it cost.
+
+    ``cost_usd`` is every reply's recorded cost; ``cost_usd_spent`` the part of the replies the
+    API answered for this run, ``cost_usd_replayed`` the part read back from a response cache
+    (``llm.replay``, a shared ``llm.cache_dir``: paid by the run that recorded them, not by
+    this one). ``cached_replies`` counts the latter.
+    """
 
     calls: int = 0
     replies: int = 0
@@ -540,6 +546,20 @@ class LLMUsage(Record):
     completion_tokens: int = 0
     cost_usd: float = 0.0
     cached_replies: int = 0
+    cost_usd_spent: float = 0.0
+    cost_usd_replayed: float = 0.0
+
+    def add(self, reply: Any) -> None:
+        """Count one :class:`~roska.llm.base.Reply` (its ``cached`` flag says whose cost)."""
+        self.replies += 1
+        self.prompt_tokens += int(reply.prompt_tokens)
+        self.completion_tokens += int(reply.completion_tokens)
+        self.cost_usd += float(reply.cost_usd)
+        if reply.cached:
+            self.cached_replies += 1
+            self.cost_usd_replayed += float(reply.cost_usd)
+        else:
+            self.cost_usd_spent += float(reply.cost_usd)
 
 
 @dataclasses.dataclass

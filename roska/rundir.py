@@ -37,6 +37,7 @@ SAFE_KEYS = (
     "llm.replay",
     "llm.timeout_s",
     "llm.max_retries",
+    "llm.price",
     "executor",
     "progress",
     "logger",

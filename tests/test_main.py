@@ -16,9 +16,10 @@ ROOT = Path(__file__).resolve().parents[1]
 SUMMARY_KEYS = {f.name for f in dataclasses.fields(Summary)}
 
 
-def _run(*overrides, cwd):
+def _run(*overrides, cwd, extra_env=None):
     env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
     env.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")
+    env.update(extra_env or {})
     return subprocess.run(
         [sys.executable, "-m", "roska.main", *overrides],
         cwd=cwd,
@@ -174,6 +175,8 @@ def test_bad_config_fails_at_start_up_naming_the_key(tmp_path, override, message
         ("ppo.critic_coeff=-5", "ppo.critic_coeff: must be > 0"),
         ("method.initial_points=[0.5,0.5]", "method.initial_points: must be distinct"),
         ("seed=-1", "seed: must be in [0, 2**31)"),
+        ("torch_threads=0", "torch_threads: must be >= 1"),
+        ("logger=mlflow", "logger: must be one of csv, tensorboard, both, wandb, none"),
     ],
 )
 def test_values_that_would_train_nonsense_fail_naming_the_key(override, message):
@@ -186,3 +189,137 @@ def test_values_that_would_train_nonsense_fail_naming_the_key(override, message)
         cfg = compose(config_name="config", overrides=[override])
     with pytest.raises(ConfigError, match=re.escape(message)):
         to_dataclass(cfg)
+
+
+def _installed(module):
+    import importlib.util
+
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def report_threads(job, progress):
+    """A worker's job (tests): its torch thread count, in the result's reason."""
+    import torch
+
+    from roska.records import JobResult
+
+    return JobResult(key=job.key, status="ok", reason=str(torch.get_num_threads()))
+
+
+@pytest.mark.parametrize("omp", ["1", "2"])
+def test_workers_fix_torch_threads_whatever_omp_num_threads_says(tmp_path, monkeypatch, omp):
+    from roska.config import PPOConfig, TaskConfig
+    from roska.evolution.executors import make_executor
+    from roska.evolution.jobs import TrainJob
+    from roska.evolution.workers import WorkerPoolExecutor
+    from roska.records import RewardSpec
+
+    assert make_executor("isolated", threads=3).threads == 3
+    monkeypatch.setenv("OMP_NUM_THREADS", omp)  # what a launcher leaves (joblib's workers: 1)
+    job = TrainJob(key="probe", task=TaskConfig(), ppo=PPOConfig(), num_envs=1, mujoco_threads=1,
+                   reward=RewardSpec("builtin", "sparse"), seed=0, epochs=1,
+                   out_dir=str(tmp_path / "probe"))
+    ex = WorkerPoolExecutor(1, threads=3, run=report_threads)
+    try:
+        (res,) = ex.map([job])
+    finally:
+        ex.close()
+    assert res.reason == "3"
+
+
+@pytest.mark.skipif(not _installed("hydra_plugins.hydra_joblib_launcher"),
+                    reason="the sweep extra (hydra-joblib-launcher) is not installed")
+def test_a_seed_gives_the_same_mts_under_the_basic_and_the_joblib_launcher(tmp_path):
+    common = ["-m", "task=ant", "method=human", "scale=smoke", "seed=0", "progress=false",
+              "eval.episodes=0"]
+    # n_jobs=1: joblib runs the job in this process; n_jobs=2: in a loky worker, whose
+    # OMP_NUM_THREADS loky sets to cores // n_jobs
+    joblib = ["hydra/launcher=joblib", "hydra.launcher.n_jobs"]
+    launchers = {"basic": [], "joblib1": [joblib[0], f"{joblib[1]}=1"],
+                 "joblib2": [joblib[0], f"{joblib[1]}=2"]}
+    mts = {}
+    for name, extra in launchers.items():
+        p = _run(*common, *extra, f"hydra.sweep.dir={tmp_path / name}", cwd=ROOT)
+        assert p.returncode == 0, p.stderr[-3000:]
+        (path,) = (tmp_path / name).glob("*/summary.json")
+        mts[name] = json.loads(path.read_text())["mts"]
+    assert mts["joblib1"] == mts["joblib2"] == mts["basic"], mts
+
+
+def test_run_level_records_in_tensorboard_and_csv(tmp_path):
+    run_dir = tmp_path / "run"
+    p = _run(
+        "scale=smoke", "method.initial_points=[0.0,1.0]", "method.bo_evaluations=3",
+        "logger=both", "eval.episodes=0", "progress=false", f"hydra.run.dir={run_dir}", cwd=ROOT,
+    )
+    assert p.returncode == 0, p.stderr[-3000:]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    llm = summary["llm"]
+    assert llm["prompt_tokens"] > 0 and llm["cost_usd_spent"] == llm["cost_usd_replayed"] == 0.0
+    evolved = [c for c in json.loads((run_dir / "candidates.json").read_text())["candidates"]
+               if c["search"] is not None]
+    assert evolved
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(run_dir / "tb"), size_guidance={"scalars": 0, "tensors": 0})
+    acc.Reload()
+    tags = acc.Tags()
+    assert {"run/best_score", "run/alpha", "llm/prompt_tokens", "llm/completion_tokens",
+            "llm/cost_usd"} <= set(tags["scalars"])
+    alphas = acc.Scalars("run/alpha")
+    assert sorted(a.value for a in alphas) == pytest.approx(
+        sorted(c["search"]["best_alpha"] for c in evolved))
+    best = acc.Scalars("run/best_score")
+    assert [b.step for b in best] == sorted(b.step for b in best)  # vs. cumulative epochs
+    assert best[-1].step == summary["tts_epochs"] and best[-1].value == pytest.approx(summary["mts"])
+    tokens = acc.Scalars("llm/prompt_tokens")
+    assert tokens[-1].value == llm["prompt_tokens"]
+    assert any(t.startswith("run/best_reward") for t in tags["tensors"])
+    assert list((run_dir / "tb").glob("*/events.out.tfevents.*"))  # add_hparams' own run
+    # the same in CSV: scalars, the best reward's code and the config as text
+    logs = run_dir / "logs"
+    assert (logs / "scalars" / "run" / "alpha.csv").exists()
+    assert (logs / "scalars" / "llm" / "cost_usd.csv").exists()
+    texts = list((logs / "texts" / "run").glob("best_reward*.txt"))
+    assert texts and any("def compute_reward" in t.read_text() for t in texts)
+    hparams = (logs / "texts" / "hparams0.txt").read_text()
+    assert "ppo.lr: " in hparams and "torch_threads: 1" in hparams
+
+
+@pytest.mark.skipif(not _installed("wandb"), reason="the wandb extra is not installed")
+def test_logger_wandb_writes_an_offline_run(tmp_path):
+    run_dir = tmp_path / "run"
+    p = _run(
+        "task=ant", "method=human", "scale=smoke", "logger=wandb", "eval.episodes=0",
+        "progress=false", f"hydra.run.dir={run_dir}", cwd=ROOT,
+        extra_env={"WANDB_MODE": "offline", "WANDB_SILENT": "true"},
+    )
+    assert p.returncode == 0, p.stderr[-3000:]
+    (offline,) = (run_dir / "wandb").glob("offline-run-*")
+    assert list(offline.glob("*.wandb"))
+    # the jobs log to CSV (one W&B run per run, not per job)
+    assert (run_dir / "jobs" / "b00_human" / "logs" / "scalars" / "task_score.csv").exists()
+
+
+def test_logger_wandb_without_the_extra_fails_at_start_up_naming_it(monkeypatch):
+    import importlib.util
+
+    from hydra import compose, initialize_config_dir
+
+    from roska.config import ConfigError, register_configs, to_dataclass
+    from roska.rl import loggers
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "wandb" else find_spec(name, *a))
+    register_configs()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=["logger=wandb"])
+    with pytest.raises(ConfigError, match=re.escape("logger: logger=wandb needs the wandb package: "
+                                                    "pip install 'roska[wandb]'")):
+        to_dataclass(cfg)  # before anything runs or is written
+    with pytest.raises(ConfigError, match=re.escape("pip install 'roska[wandb]'")):
+        loggers.make_logger_for("wandb", Path("unused"))

@@ -372,3 +372,26 @@ def test_hns_when_the_human_reward_is_below_the_sparse_one(tmp_path):
     # (0.5 - 1.0) / |0.5 - 1.0| = -1: the text must not call it the human level of +1
     assert "| human | -1.00 |" in hns
     assert "human reward's MTS (0.50) is below the sparse reward's (1.00): human reads −1" in hns
+
+
+def test_a_run_with_a_video_gets_a_gif_strip_in_the_report(tmp_path):
+    imageio = pytest.importorskip("imageio.v2")
+    pytest.importorskip("imageio_ffmpeg")
+    import types
+
+    import numpy as np
+
+    from roska.report.build import section_videos
+
+    run = tmp_path / "run"
+    (run / "best").mkdir(parents=True)
+    frames = [np.full((48, 64, 3), i * 8, dtype=np.uint8) for i in range(30)]
+    imageio.mimsave(run / "play.mp4", frames, fps=10)
+    out = tmp_path / "report"
+    out.mkdir()
+    lines = section_videos([types.SimpleNamespace(path=run, label="ant_roska_s0")], out)
+    assert "![ant_roska_s0: best policy (play.mp4)](policy_ant_roska_s0.gif)" in lines
+    gif = imageio.mimread(out / "policy_ant_roska_s0.gif")
+    assert 2 <= len(gif) <= 24
+    # a run without a video adds nothing
+    assert section_videos([types.SimpleNamespace(path=tmp_path, label="x")], out) == []

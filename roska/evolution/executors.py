@@ -83,11 +83,16 @@ class RayExecutor:
 
 
 def make_executor(
-    kind: str, workers: int = 2, address: str | None = None, limits: WorkerLimits | None = None
+    kind: str, workers: int = 2, address: str | None = None, limits: WorkerLimits | None = None,
+    threads: int = 1,
 ) -> Executor:
-    """``isolated`` | ``pool`` | ``inprocess`` | ``ray`` (see :class:`roska.config.ExecutorConfig`)."""
+    """``isolated`` | ``pool`` | ``inprocess`` | ``ray`` (see :class:`roska.config.ExecutorConfig`).
+
+    ``threads``: torch threads of an ``isolated`` worker, fixed at its start (the run's
+    ``torch_threads``); ``pool`` and ``ray`` jobs use one each, ``inprocess`` the run's own.
+    """
     if kind == "isolated":
-        return WorkerPoolExecutor(1, limits)
+        return WorkerPoolExecutor(1, limits, threads=threads)
     if kind == "pool":
         return LocalPoolExecutor(workers, limits)
     if kind == "inprocess":

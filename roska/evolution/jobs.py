@@ -21,7 +21,7 @@ from typing import Any
 import torch
 
 from roska.config import MethodConfig, PPOConfig, TaskConfig
-from roska.envs import make_task
+from roska.envs import task_class
 from roska.envs.card import TaskCard
 from roska.evolution.policy import evolve_policy, fresh_init_state
 from roska.records import JobResult, RewardSpec, SearchRecord
@@ -152,8 +152,8 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
         code_reward = _code_reward(job)
 
         def make_trainer(logger: Any = None) -> PPOTrainer:
-            task = make_task(
-                job.task.name,
+            # task_class imports task.module first: a worker process starts without your task
+            task = task_class(job.task.name, job.task.module)(
                 num_envs=job.num_envs,
                 seed=job.seed,
                 nthread=job.mujoco_threads,

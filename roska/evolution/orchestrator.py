@@ -81,6 +81,7 @@ from roska.reward.pipeline import (
 )
 from roska.rl.checkpoint import ACTOR_FILE, policy_meta, save_policy
 from roska.rl.evaluate import evaluate_policy
+from roska.rl.loggers import log_hparams, log_text
 from roska.rundir import RunDirError, RunLock, config_diff, load_saved_config
 
 log = logging.getLogger(__name__)
@@ -203,7 +204,7 @@ class CoEvolution:
             epochs=epochs, out_dir=str(self.run_dir / "jobs" / key), card=self.card,
             start_state=start, search=search, torch_threads=c.ppo.update_threads,
             reward_max_step_ms=c.reward.max_step_ms,
-            logger=c.logger,
+            logger="csv" if c.logger == "wandb" else c.logger,  # one W&B run per run, not job
         )
 
     def _ask(self, batch: int, attempt: int, best: Best | None,
@@ -238,11 +239,7 @@ class CoEvolution:
         u = self.llm_usage
         u.calls += 1
         for r in replies:
-            u.replies += 1
-            u.prompt_tokens += r.prompt_tokens
-            u.completion_tokens += r.completion_tokens
-            u.cost_usd += r.cost_usd
-            u.cached_replies += int(r.cached)
+            u.add(r)
         return [r.text for r in replies]
 
     def _check(self, cdir: Path, name: str, text: str) -> RewardSpec:
@@ -476,6 +473,7 @@ class CoEvolution:
         feedback: Best | None = None
         dp_round = 0
         batches: list[BatchRecord] = []
+        self._log_config()
         for batch in range(self.rounds):
             try:
                 cands = self._batch_candidates(batch, best, feedback)
@@ -491,7 +489,9 @@ class CoEvolution:
                 ) from None
             ok = [x for x in cands if x.status == "ok"]
             results = self._train(ok, self._jobs_for(batch, ok, best, dp_round))
+            epochs_before, _ = self.totals()
             self.candidates += cands
+            self._log_alphas(epochs_before, ok)
             good = [(x, r) for x, r in zip(ok, results, strict=True) if r.status == "ok"]
             entry = BatchRecord(batch, dp_round, candidates=cands)
             batches.append(entry)
@@ -507,7 +507,8 @@ class CoEvolution:
             entry.winner, entry.winner_score = winner.name, cand_best.score
             entry.best_score_before = best.score if best else None
             entry.extension = f"b{batch:02d}_winner" if ext > 0 else None
-            if best is None or cand_best.score > best.score:
+            new_best = best is None or cand_best.score > best.score
+            if new_best:
                 if best is not None and m.dynamic_population:
                     dp_round += 1
                 best = cand_best
@@ -523,13 +524,32 @@ class CoEvolution:
             self.best_history.append(
                 BestEntry(batch, best.score, best.code_path, best.reward.name)
             )
-            self._log(batch, entry, best)
+            self._log(batch, entry, best, new_best)
             self._save_progress(batches, best)
         if best is None:
             raise RoundFailed("no candidate trained successfully in any batch")
         return self._finish(batches, best, t0)
 
-    def _log(self, batch: int, entry: BatchRecord, best: Best) -> None:
+    # -- run-level logging: every step is the run's cumulative epochs so far -------------------
+    def _log_config(self) -> None:
+        """The resolved config as the run's hyper-parameters (once per process)."""
+        if self.logger is None:
+            return
+        from omegaconf import OmegaConf
+
+        log_hparams(self.logger, OmegaConf.to_container(OmegaConf.structured(self.cfg)))
+
+    def _log_alphas(self, epochs_before: int, trained: list[CandidateRecord]) -> None:
+        """``run/alpha``: each evolved candidate's chosen alpha, at the epochs after its job."""
+        if self.logger is None:
+            return
+        step = epochs_before
+        for c in trained:
+            step += c.epochs
+            if c.search is not None and np.isfinite(c.search.best_alpha):
+                self.logger.log_scalar("run/alpha", float(c.search.best_alpha), step=step)
+
+    def _log(self, batch: int, entry: BatchRecord, best: Best, new_best: bool = False) -> None:
         if self.logger is None:
             return
         epochs, _ = self.totals()
@@ -537,6 +557,14 @@ class CoEvolution:
         if entry.winner_score is not None:
             self.logger.log_scalar("run/winner_score", entry.winner_score, step=epochs)
         self.logger.log_scalar("run/batch", batch, step=epochs)
+        u = self.llm_usage
+        if u.calls:
+            self.logger.log_scalar("llm/prompt_tokens", u.prompt_tokens, step=epochs)
+            self.logger.log_scalar("llm/completion_tokens", u.completion_tokens, step=epochs)
+            self.logger.log_scalar("llm/cost_usd", u.cost_usd, step=epochs)
+        if new_best:
+            text = best.code or f"# the built-in reward {best.reward.name!r}"
+            log_text(self.logger, "run/best_reward", text, step=epochs)
 
     def _save_progress(self, batches: list[BatchRecord], best: Best | None) -> None:
         RoundsFile(batches=batches).save(self.run_dir / "rounds.json")

@@ -33,7 +33,13 @@ from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from roska.evolution.jobs import TrainJob, result_path, run_job
-from roska.procs import describe_exit, die_with_parent, limit_memory, machine_memory_bytes
+from roska.procs import (
+    describe_exit,
+    die_with_parent,
+    fix_torch_threads,
+    limit_memory,
+    machine_memory_bytes,
+)
 from roska.records import JobResult
 
 Runner = Callable[[TrainJob, Callable[[float], None]], JobResult]
@@ -73,10 +79,7 @@ def _worker_main(
     """A worker's life: jobs in, results out, until ``None`` or the parent's death."""
     die_with_parent(parent_pid)
     limit_memory(memory_bytes)
-    import torch
-
-    if threads > 0:
-        torch.set_num_threads(threads)
+    fix_torch_threads(threads)  # the run's torch_threads, whatever OMP_NUM_THREADS says
     ceiling = f"{memory_bytes / 2**30:.1f} GB" if memory_bytes else "no"
 
     def progress(epoch_s: float) -> None:
@@ -101,6 +104,28 @@ def _worker_main(
             conn.send(("error", f"{type(err).__name__}: {err}\n{traceback.format_exc()}"))
 
 
+def start_spawned(proc: Any) -> None:
+    """Start a spawned process, also from a process whose default start method a fresh
+    interpreter does not know.
+
+    A spawned child first sets the parent's default start method; in a worker of Hydra's
+    joblib launcher that is loky's own (``"loky"``), which the child cannot find, and it dies
+    at start-up. For the duration of the start the default is then ``spawn``.
+    """
+    method = mp.get_start_method(allow_none=True)
+    if method is None or method in mp.get_all_start_methods():
+        proc.start()
+        return
+    mp.set_start_method("spawn", force=True)
+    try:
+        proc.start()
+    finally:
+        try:
+            mp.set_start_method(method, force=True)
+        except ValueError:  # pragma: no cover - the method's module is gone
+            pass
+
+
 class _Worker:
     def __init__(self, ctx: Any, memory_bytes: int, threads: int, run: Runner) -> None:
         self.beat = ctx.Array("d", [0.0, 0.0], lock=False)
@@ -110,7 +135,7 @@ class _Worker:
             args=(child, self.beat, os.getpid(), memory_bytes, threads, run),
             daemon=True,
         )
-        self.proc.start()
+        start_spawned(self.proc)
         child.close()
         self.job: tuple[int, TrainJob] | None = None
         self.last_beat = math.inf
@@ -134,8 +159,9 @@ class WorkerPoolExecutor:
     Args:
         workers: number of worker processes (jobs running at once).
         limits: memory ceiling and stall limits.
-        threads: torch threads of each worker process (0: torch's default); jobs set their
-            own update threads and MuJoCo threads as they say.
+        threads: torch threads of each worker process, fixed at its start (the run's
+            ``torch_threads``; 0: torch's default, which follows ``OMP_NUM_THREADS``); jobs set
+            their own update threads and MuJoCo threads as they say.
         force_threads: when > 0, every job runs with this many torch and MuJoCo threads
             (the ``pool`` executor: one each, so that workers share the cores).
         run: what a worker does with a job (a picklable function ``(job, progress) ->

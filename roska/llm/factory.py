@@ -29,6 +29,14 @@ def cache_dir_for(cfg: LLMConfig, run_dir: str | Path | None) -> Path | None:
     return None
 
 
+def _price(cfg: LLMConfig) -> tuple[float | None, float | None] | None:
+    """``llm.price`` as ``(prompt, completion)`` US dollars per million tokens (``None``: unset)."""
+    price = getattr(cfg, "price", None)
+    if price is None or (price.prompt_per_1m is None and price.completion_per_1m is None):
+        return None
+    return price.prompt_per_1m, price.completion_per_1m
+
+
 def make_designer(
     cfg: LLMConfig, run_dir: str | Path | None = None, seed: int = 0, **client_kwargs: Any
 ) -> RewardDesigner:
@@ -46,7 +54,10 @@ def make_designer(
       replies come from the cache only: no API call, no key needed, a miss is an error.
 
     The key check happens here, at start-up: a missing key raises
-    :class:`~roska.llm.base.MissingAPIKeyError` naming the variable.
+    :class:`~roska.llm.base.MissingAPIKeyError` naming the variable. A server on this machine
+    (``api_base`` at localhost: ``llm=ollama``, ``llm=openai_compatible``) or
+    ``llm.api_key_env=""`` needs none. ``llm.price`` (US dollars per million tokens) replaces
+    litellm's cost map for the client's calls.
 
     Args:
         cfg (LLMConfig): the designer's config.
@@ -96,6 +107,7 @@ def make_designer(
             api_base=cfg.api_base,
             api_key_env=cfg.api_key_env,
             max_tokens=cfg.max_tokens,
+            price_per_1m=_price(cfg),
             **client_kwargs,
         )
         if directory is None:

@@ -19,11 +19,15 @@ Rules this client follows:
 * **Start-up key check**: the constructor fails with :class:`MissingAPIKeyError`, naming the
   variable, when the provider's key is not in the environment (``litellm.validate_environment``;
   local servers: Ollama, vLLM, LM Studio, llamafile need none; a missing ``*_API_BASE`` is fine
-  when ``api_base`` is given). ``api_key_env`` names a variable to read the key from instead.
-  The environment is only read, never written.
+  when ``api_base`` is given). ``api_key_env`` names a variable to read the key from instead;
+  ``api_key_env=""`` says the server needs no key, and so does an ``api_base`` on this machine
+  (``localhost``, ``127.*``, ``::1``) unless ``api_key_env`` names one: a placeholder key
+  (:data:`NO_KEY`) is then sent, since OpenAI's client refuses to start without one, and a key
+  of the environment never goes to that server. The environment is only read, never written.
 * **Usage**: every call is recorded in :attr:`LiteLLMClient.calls` (tokens, cost from
   ``litellm.completion_cost``, latency, attempts); a model without a price in litellm's cost map
-  costs 0.0, with a note. A call's usage is split evenly over the replies it returned.
+  costs 0.0, with a note; ``price_per_1m`` (``llm.price``) replaces litellm's price. A call's
+  usage is split evenly over the replies it returned.
 
 For tests and replays, ``mock_response`` is passed to ``litellm.completion`` (litellm's own
 offline mocking: a string, or an exception to raise), and ``completion_fn`` replaces
@@ -54,6 +58,31 @@ log = logging.getLogger(__name__)
 
 #: providers served locally that need no API key
 KEYLESS_PROVIDERS = frozenset({"ollama", "ollama_chat", "hosted_vllm", "lm_studio", "llamafile"})
+#: the key sent to a server that needs none (OpenAI's client will not start without a key)
+NO_KEY = "no-key-needed"
+#: host names of this machine: a server there needs no key unless ``api_key_env`` names one
+LOCAL_HOSTS = frozenset({"localhost", "::1", "0.0.0.0"})
+
+
+def is_local_base(api_base: str | None) -> bool:
+    """Whether ``api_base`` is a server on this machine (``localhost``, ``127.*``, ``::1``).
+
+    Args:
+        api_base (str | None): an API base URL (``http://localhost:8000/v1``).
+
+    Returns:
+        bool: ``True`` for a local host, ``False`` for any other or none.
+    """
+    if not api_base:
+        return False
+    from urllib.parse import urlsplit
+
+    text = api_base if "://" in api_base else f"http://{api_base}"
+    try:
+        host = (urlsplit(text).hostname or "").lower()
+    except ValueError:
+        return False
+    return host in LOCAL_HOSTS or host.startswith("127.") or host.endswith(".localhost")
 
 #: error classes that are worth another try
 RETRYABLE_ERRORS: tuple[type[BaseException], ...] = (
@@ -157,8 +186,10 @@ def check_api_key(
         api_base (str | None): the API base, if any.
 
     Returns:
-        str | None: the key read from ``api_key_env`` (to pass on explicitly), else ``None``
-        (litellm reads the provider's default variable itself).
+        str | None: the key read from ``api_key_env`` (to pass on explicitly); :data:`NO_KEY`
+        for a server that needs none (``api_key_env == ""``, or a local ``api_base`` with no
+        ``api_key_env``) behind a provider that wants a key; else ``None`` (litellm reads the
+        provider's default variable itself, or the provider needs none).
 
     Raises:
         MissingAPIKeyError: naming the variable(s) to set.
@@ -172,6 +203,8 @@ def check_api_key(
     _, provider = resolve_provider(model, api_base)
     if provider in KEYLESS_PROVIDERS:
         return None
+    if api_key_env == "" or is_local_base(api_base):
+        return NO_KEY
     result = litellm.validate_environment(model, api_base=api_base)
     missing = [str(k) for k in result.get("missing_keys") or []]
     if api_base:
@@ -240,6 +273,9 @@ class LiteLLMClient:
         sleep_fn (Callable[[float], None]): how to wait between retries (tests pass a recorder).
         check_key (bool | None): run the start-up key check (default: unless ``mock_response``
             or ``completion_fn`` is given).
+        price_per_1m (tuple[float | None, float | None] | None): US dollars per million prompt
+            and completion tokens, in place of litellm's cost map (``llm.price``; ``None`` in
+            either place: 0 for that kind; ``None`` or ``(None, None)``: litellm's price).
 
     Raises:
         MissingAPIKeyError: at construction, when the provider's key is missing.
@@ -261,6 +297,7 @@ class LiteLLMClient:
         completion_fn: Callable[..., Any] | None = None,
         sleep_fn: Callable[[float], None] = time.sleep,
         check_key: bool | None = None,
+        price_per_1m: tuple[float | None, float | None] | None = None,
     ) -> None:
         if max_retries < 0:
             raise LLMConfigError(f"max_retries must be >= 0, got {max_retries}")
@@ -285,6 +322,11 @@ class LiteLLMClient:
         if check_key is None:
             check_key = mock_response is None and completion_fn is None
         self._api_key = check_api_key(model, api_key_env, api_base) if check_key else None
+        if price_per_1m is not None and all(p is None for p in price_per_1m):
+            price_per_1m = None
+        self.price_per_1m = (
+            None if price_per_1m is None else tuple(float(p or 0.0) for p in price_per_1m)
+        )
         #: one record per completion call, in order
         self.calls: list[CallRecord] = []
 
@@ -387,7 +429,12 @@ class LiteLLMClient:
                 continue
             return response, attempt, time.perf_counter() - t0
 
-    def _cost(self, response: Any) -> tuple[float, str | None]:
+    def _cost(self, response: Any, prompt_tokens: int = 0,
+              completion_tokens: int = 0) -> tuple[float, str | None]:
+        if self.price_per_1m is not None:
+            per_prompt, per_completion = self.price_per_1m
+            cost = (prompt_tokens * per_prompt + completion_tokens * per_completion) / 1e6
+            return cost, None
         try:
             cost = float(litellm.completion_cost(completion_response=response))
         except Exception as e:
@@ -413,7 +460,7 @@ class LiteLLMClient:
         usage = _field(response, "usage")
         pt = int(_field(usage, "prompt_tokens", 0) or 0) if usage is not None else 0
         ct = int(_field(usage, "completion_tokens", 0) or 0) if usage is not None else 0
-        cost, note = self._cost(response)
+        cost, note = self._cost(response, pt, ct)
         model = str(_field(response, "model", None) or self.model)
         self.calls.append(
             CallRecord(self.model, n, len(texts), pt, ct, cost, latency, attempts, note)

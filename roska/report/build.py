@@ -493,6 +493,46 @@ def section_rewards(runs: Sequence[Run]) -> list[str]:
 
 
 # -- the report ------------------------------------------------------------------------------
+#: frames of a policy video kept in the report's GIF strip, and their width in pixels
+GIF_FRAMES, GIF_WIDTH = 24, 240
+
+
+def _gif_from_video(video: Path, gif: Path) -> bool:
+    """A short GIF of ``video`` (:data:`GIF_FRAMES` evenly spaced frames, :data:`GIF_WIDTH`
+    wide); ``False`` when the video cannot be read (no ffmpeg reader installed, a bad file)."""
+    try:
+        import imageio.v2 as imageio
+        import numpy as np
+
+        frames = list(imageio.mimread(video, memtest=False))
+        if not frames:
+            return False
+        picks = np.linspace(0, len(frames) - 1, min(GIF_FRAMES, len(frames))).round().astype(int)
+        step = max(1, frames[0].shape[1] // GIF_WIDTH)
+        imageio.mimsave(gif, [frames[i][::step, ::step] for i in picks], duration=0.1, loop=0)
+        return True
+    except Exception:  # noqa: BLE001 - a report never fails on a video
+        return False
+
+
+def section_videos(runs: Sequence[Run], out: Path) -> list[str]:
+    """The best policy of each run that has a video (``python -m roska.play RUN --video
+    RUN/<name>.mp4``, in the run directory or ``best/``): a GIF strip of it, or a link."""
+    lines: list[str] = []
+    for r in runs:
+        videos = sorted([*r.path.glob("*.mp4"), *(r.path / "best").glob("*.mp4")])
+        if not videos:
+            continue
+        if not lines:
+            lines += ["## The best policies", ""]
+        gif = out / f"policy_{r.label}.gif"
+        if _gif_from_video(videos[0], gif):
+            lines += [f"![{r.label}: best policy ({videos[0].name})]({gif.name})", ""]
+        else:
+            lines += [f"{r.label}: [{videos[0].name}]({videos[0]})", ""]
+    return lines
+
+
 def write_report(
     runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[str | Path], out: str | Path
 ) -> Path:
@@ -518,6 +558,7 @@ def write_report(
         lines += section_paired(runs, groups)
         lines += section_tts(runs, groups)
         lines += section_hns(runs, groups, out)
+        lines += section_videos(runs, out)
         if any(r.coevolution for r in runs):
             lines += section_curves(runs, out)
             lines += section_alpha(runs, out)

@@ -263,8 +263,8 @@ def label_runs(runs: Sequence[Run]) -> None:
 
 #: Config keys that do not change what a run computes (or are expected to differ between seeds).
 _IGNORED_KEYS = ("seed", "resume", "progress", "logger", "executor", "mujoco_threads",
-                 "ppo.update_threads", "llm.cache_dir", "llm.api_key_env", "llm.api_base",
-                 "llm.timeout_s", "llm.max_retries")
+                 "torch_threads", "ppo.update_threads", "llm.cache_dir", "llm.api_key_env",
+                 "llm.api_base", "llm.timeout_s", "llm.max_retries", "llm.price")
 
 
 def _flatten(obj: Any, prefix: str = "") -> dict[str, str]:

@@ -1,5 +1,8 @@
 """``python -m roska.reward check --task TASK FILE``: run a reward through the whole pipeline.
 
+TASK is any registered task; ``--module MOD`` imports your own task's module first (the task
+config's ``task.module``: a dotted name or a ``.py`` path that calls ``register_task``).
+
 FILE is a ``.py`` file or a raw LLM reply (markdown with a fenced code block); ``-`` reads stdin.
 Which one is decided by the extension (``.py``: code; ``.md``/``.txt``: reply), else by the
 content (a fence line makes it a reply). On acceptance the terms' mean/min/max on a sampled batch
@@ -10,6 +13,7 @@ usage errors (unknown task, missing file) exit with 2.
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
 import tempfile
@@ -41,8 +45,6 @@ def _table(report: object) -> str:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from roska.envs import TASKS
-
     parser = argparse.ArgumentParser(
         prog="python -m roska.reward", description=__doc__.split("\n")[0]
     )
@@ -55,7 +57,21 @@ def _parser() -> argparse.ArgumentParser:
     )
     check.add_argument("file", help="a .py file, a raw reply (.md/.txt), or - for stdin")
     check.add_argument(
-        "--task", required=True, choices=sorted(TASKS), help="the task the reward is for"
+        "--task",
+        required=True,
+        help="the task the reward is for: any registered task (roska's, an installed "
+        "roska.tasks entry point's, or one --module registers)",
+    )
+    check.add_argument(
+        "--module",
+        default="",
+        help="a module (dotted name or .py path) to import first: it registers your own task "
+        "(the task config's task.module)",
+    )
+    check.add_argument(
+        "--kwargs",
+        default="",
+        help="the task's constructor kwargs as a JSON object (a run's task.kwargs)",
     )
     check.add_argument(
         "--out",
@@ -89,10 +105,34 @@ def check(args: argparse.Namespace) -> int:
     if args.num_envs < 1 or args.steps < 0 or args.timeout <= 0:
         print("error: --num-envs must be >= 1, --steps >= 0 and --timeout > 0", file=sys.stderr)
         return 2
+    from roska.envs import task_card, task_class, task_names
+
+    try:
+        task_class(args.task, args.module)
+    except KeyError:
+        print(
+            f"error: unknown task {args.task!r}; known tasks: {', '.join(task_names())}"
+            + ("" if args.module else " (your own task: --module registers it)"),
+            file=sys.stderr,
+        )
+        return 2
+    except ImportError as err:
+        print(f"error: --module {args.module}: {err}", file=sys.stderr)
+        return 2
+    try:
+        kwargs = json.loads(args.kwargs) if args.kwargs else {}
+    except ValueError as err:
+        print(f"error: --kwargs is no JSON object: {err}", file=sys.stderr)
+        return 2
+    if not isinstance(kwargs, dict):
+        print("error: --kwargs must be a JSON object", file=sys.stderr)
+        return 2
     name = args.name or (
         re.sub(r"[^A-Za-z0-9_.-]", "_", Path(filename).stem) if filename else "stdin"
     )
-    state = sample_reward_state(args.task, num_envs=args.num_envs, steps=args.steps, seed=args.seed)
+    state = sample_reward_state(
+        args.task, num_envs=args.num_envs, steps=args.steps, seed=args.seed, kwargs=kwargs
+    )
     kind = "reply" if is_reply(text, filename) else "code"
     with tempfile.TemporaryDirectory(prefix="roska-reward-") as tmp:
         workdir = args.out if args.out is not None else Path(tmp)
@@ -106,7 +146,7 @@ def check(args: argparse.Namespace) -> int:
             build = reward_from_reply if kind == "reply" else reward_from_source
             reward = build(
                 text,
-                args.task,
+                task_card(args.task, kwargs) if kwargs else args.task,
                 workdir,
                 name,
                 state=state,

@@ -185,6 +185,29 @@ def _run_dir_of(path: Path) -> Path | None:
     return None
 
 
+def _import_task_module_of(path: Path) -> None:
+    """Import the ``task.module`` of the run holding ``path`` (a task of your own registers
+    there), so the policy's task can be built; nothing for roska's tasks or outside a run."""
+    run = _run_dir_of(path)
+    if run is None:
+        return
+    from omegaconf import OmegaConf
+
+    from roska.envs.registry import import_task_module
+
+    try:
+        module = str((OmegaConf.load(run / "config.yaml").get("task") or {}).get("module") or "")
+    except Exception:  # an unreadable config is meta_from_run's to report
+        return
+    try:
+        import_task_module(module)
+    except ImportError as err:
+        raise PolicyLoadError(
+            f"{run}: the run's task.module {module!r} does not import ({err}); run from the "
+            "directory the run was started in"
+        ) from err
+
+
 def meta_from_run(run_dir: str | os.PathLike) -> dict[str, Any]:
     """:func:`policy_meta` of a run's policies, from its ``config.yaml`` (task, kwargs, PPO);
     the sizes from a one-copy instance of the task."""
@@ -235,6 +258,7 @@ def load_policy(path_or_run_dir: str | os.PathLike) -> LoadedPolicy:
         p = f
     elif not p.exists():
         raise PolicyLoadError(f"{p}: no such run directory or checkpoint file")
+    _import_task_module_of(p)
     obj = _read(p)
     if not isinstance(obj, Mapping) or "actor" not in obj:
         raise PolicyLoadError(f"{p}: not a roska policy checkpoint (no 'actor' entry)")

@@ -133,3 +133,24 @@ def test_unreadable_or_mismatched_entries_are_misses(tmp_path):
     assert cache.get("a" * 64) is None
     cache.put("b" * 64, [Reply(text="one", model="m")])
     assert cache.get("b" * 64, n=2) is None and cache.get("b" * 64, n=1)[0].text == "one"
+
+
+def test_replayed_cost_is_counted_apart_from_spent_cost(tmp_path):
+    from roska.records import LLMUsage
+
+    cache = ResponseCache(tmp_path)
+    live = CachedDesigner(Counting(), cache)
+    usage = LLMUsage()
+    for r in live.generate(DesignRequest(MSGS, 2, 0)):  # asked: paid by this run
+        usage.add(r)
+    replay = CachedDesigner(None, cache, model="fake-model", temperature=0.8, replay=True)
+    for r in replay.generate(DesignRequest(MSGS, 2, 0)):  # read back: paid by the first run
+        usage.add(r)
+    assert usage.replies == 4 and usage.cached_replies == 2
+    assert usage.cost_usd_spent == pytest.approx(0.002)
+    assert usage.cost_usd_replayed == pytest.approx(0.002)
+    assert usage.cost_usd == pytest.approx(0.004)  # the old key: every reply's cost
+    assert usage.prompt_tokens == 44 and usage.completion_tokens == 4 * 7 + 2
+    # a summary written before these keys existed still loads (they default to 0)
+    old = {k: v for k, v in usage.to_json().items() if not k.startswith("cost_usd_")}
+    assert LLMUsage.from_json(old).cost_usd_spent == 0.0

@@ -24,6 +24,9 @@ def test_configs_validate():
     assert _cfg("openai").model == "gpt-4o" and _cfg("openai").api_key_env == "OPENAI_API_KEY"
     assert _cfg("anthropic").model.startswith("anthropic/")
     assert _cfg("ollama").api_base == "http://localhost:11434"
+    local = _cfg("openai_compatible")
+    assert local.model.startswith("openai/") and local.api_base == "http://localhost:8000/v1"
+    assert local.api_key_env is None and not local.price.is_set
 
 
 def test_offline_default():
@@ -64,7 +67,7 @@ def test_unknown_provider():
         make_designer(LLMConfig(provider="openia"), None)
 
 
-@pytest.mark.parametrize("name", ["offline", "openai", "anthropic", "ollama"])
+@pytest.mark.parametrize("name", ["offline", "openai", "anthropic", "ollama", "openai_compatible"])
 def test_hydra_composes_llm_group(name):
     from hydra import compose, initialize_config_dir
 
@@ -74,3 +77,82 @@ def test_hydra_composes_llm_group(name):
     with initialize_config_dir(config_dir=str(CONF.parent), version_base="1.3"):
         cfg = to_dataclass(compose(config_name="config", overrides=[f"llm={name}"]))
     assert cfg.llm == _cfg(name)
+
+
+def _mocked(calls):
+    """A completion function that records its kwargs and answers through litellm's mock."""
+    import litellm
+
+    def completion(**kw):
+        calls.append(kw)
+        return litellm.completion(**{**kw, "mock_response": "```python\nx = 1\n```"})
+
+    return completion
+
+
+@pytest.mark.parametrize("env_key", [None, "sk-real-key-must-not-leave"])
+def test_openai_compatible_local_server_needs_no_key(tmp_path, monkeypatch, env_key):
+    from roska.llm.base import DesignRequest
+    from roska.llm.litellm_client import NO_KEY
+
+    if env_key is None:
+        monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    else:
+        monkeypatch.setenv("OPENAI_API_KEY", env_key)
+    calls = []
+    d = make_designer(_cfg("openai_compatible"), tmp_path, completion_fn=_mocked(calls),
+                      check_key=True)
+    assert isinstance(d, CachedDesigner) and d.inner.provider == "openai"
+    (reply,) = d.generate(DesignRequest([{"role": "user", "content": "hi"}], 1, 0))
+    assert reply.text.startswith("```python")
+    # a placeholder key goes to the local server, never the environment's OpenAI key
+    assert calls[0]["api_key"] == NO_KEY and calls[0]["api_base"] == "http://localhost:8000/v1"
+
+
+def test_empty_api_key_env_needs_no_key_and_a_remote_base_still_does(monkeypatch):
+    from roska.llm.litellm_client import NO_KEY, check_api_key, is_local_base
+
+    monkeypatch.delenv("OPENAI_API_KEY", raising=False)
+    assert check_api_key("openai/m", api_key_env="", api_base="https://llm.example.com/v1") == NO_KEY
+    with pytest.raises(MissingAPIKeyError, match="OPENAI_API_KEY"):
+        check_api_key("openai/m", api_base="https://llm.example.com/v1")
+    monkeypatch.setenv("MY_SERVER_KEY", "k")  # a local server that wants a key gets it
+    assert check_api_key("openai/m", "MY_SERVER_KEY", "http://localhost:8000/v1") == "k"
+    assert all(is_local_base(b) for b in ("http://localhost:8000/v1", "http://127.0.0.1:1234",
+                                           "http://[::1]:8000", "localhost:8000"))
+    assert not any(is_local_base(b) for b in (None, "", "https://api.openai.com/v1",
+                                              "http://localhost.example.com"))
+
+
+def test_llm_price_overrides_the_cost_map(tmp_path, monkeypatch):
+    from roska.llm.base import DesignRequest
+
+    cfg = _cfg("openai_compatible")
+    cfg.price.prompt_per_1m, cfg.price.completion_per_1m = 2.0, 8.0
+    d = make_designer(cfg, tmp_path, completion_fn=_mocked([]))
+    assert d.inner.price_per_1m == (2.0, 8.0)
+    replies = d.generate(DesignRequest([{"role": "user", "content": "hi"}], 2, 0))
+    call = d.inner.calls[0]
+    expected = (call.prompt_tokens * 2.0 + call.completion_tokens * 8.0) / 1e6
+    assert expected > 0 and call.cost_usd == pytest.approx(expected) and call.note is None
+    assert sum(r.cost_usd for r in replies) == pytest.approx(expected)
+    # one price alone: the other kind of token is free
+    cfg.price.prompt_per_1m, cfg.price.completion_per_1m = None, 8.0
+    assert make_designer(cfg, None, completion_fn=_mocked([])).price_per_1m == (0.0, 8.0)
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [("llm.price.prompt_per_1m=-1", "llm.price.prompt_per_1m: must be a finite price >= 0"),
+     ("llm.price.completion_per_1m=inf", "llm.price.completion_per_1m: must be a finite")],
+)
+def test_a_bad_price_fails_naming_the_key(override, message):
+    from hydra import compose, initialize_config_dir
+
+    from roska.config import ConfigError, register_configs, to_dataclass
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF.parent), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=["llm=openai_compatible", override])
+    with pytest.raises(ConfigError, match=message):
+        to_dataclass(cfg)

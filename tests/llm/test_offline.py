@@ -210,6 +210,39 @@ def test_synthetic_families_accepted_by_the_pipeline(name, tmp_path):
     _pipeline_accepts(pipeline, texts, fake_task, state, tmp_path / "pipeline")
 
 
+#: tasks of your own, with field names no family knows: the generic library serves them
+UNFAMILIAR_SPECS = {
+    "only_joint_angles": {"joint_angles": FieldSpec((3,)), "dt": FieldSpec((), kind="float")},
+    "posture": {"torso_height": FieldSpec(()), "up_axis": FieldSpec((3,)),
+                "ctrl": FieldSpec((4,)), "wheel_speed": FieldSpec((2,))},
+    "goal_and_score": {"score": FieldSpec(()), "prev_score": FieldSpec(()),
+                       "goal_xy": FieldSpec((2,)), "ee_xy": FieldSpec((2,), dtype=torch.float64),
+                       "ee_velocity": FieldSpec((2,)), "steps": FieldSpec((), dtype=torch.int64)},
+}
+
+
+@pytest.mark.parametrize("name", sorted(UNFAMILIAR_SPECS))
+def test_the_generic_library_serves_unfamiliar_field_names(name, tmp_path):
+    pipeline = pytest.importorskip("roska.reward.pipeline")
+    spec = UNFAMILIAR_SPECS[name]
+    state = synthetic_state(spec, num_envs=5)
+    state = {k: v.double() if k == "ee_xy" else v for k, v in state.items()}
+    fam = family_for(spec)
+    assert fam.name == "generic" and any(t.primary for t in fam.terms)
+    expected = {"only_joint_angles": {"joint_angles_level", "joint_angles_magnitude"},
+                "posture": {"up_axis_upright", "torso_height_height"},
+                "goal_and_score": {"ee_xy_to_goal_xy", "ee_velocity_toward_goal_xy",
+                                   "score_gain"}}[name]
+    assert {t.name for t in fam.terms if t.primary} == expected
+
+    def ctx_of(**kw):
+        return _ctx(name, spec, **kw)
+
+    texts = _all_rounds(OfflineDesigner(1), ctx_of, state, 5, tmp_path)
+    fake_task = types.SimpleNamespace(name=name, reward_state_spec=spec)
+    _pipeline_accepts(pipeline, texts, fake_task, state, tmp_path / "pipeline")
+
+
 # -- term libraries ---------------------------------------------------------------------------
 def test_family_detection_keys_on_names(ant_spec):
     assert family_for(ant_spec) is LOCOMOTION
@@ -218,8 +251,12 @@ def test_family_detection_keys_on_names(ant_spec):
     assert "heading" not in avail and "progress" not in avail and "forward_velocity" in avail
     designs, _ = OfflineDesigner(0).design(_ctx("ant", partial), K)
     assert all("heading" not in d.names and "progress" not in d.names for d in designs)
+    # a task no family knows gets the generic library built from its fields ...
+    assert family_for({"joint_angles": FieldSpec((3,)), "dt": FieldSpec((), kind="float")}).name \
+        == "generic"
+    # ... unless not one field is usable
     with pytest.raises(OfflineDesignError, match="no reward-term library"):
-        family_for({"joint_angles": FieldSpec((3,)), "dt": FieldSpec((), kind="float")})
+        family_for({"dt": FieldSpec((), kind="float")})
     assert {f.name for f in FAMILIES} == {"locomotion", "hand", "franka_cabinet"}
 
 

@@ -107,7 +107,10 @@ def test_same_results_as_in_process(tmp_path):
     """The real run_job in a worker gives the result it gives in this process."""
     from roska.evolution.jobs import run_job
 
-    job = dataclasses.replace(_job(tmp_path, "real"), epochs=2, ppo=PPOConfig(horizon=4))
+    # one torch thread in both places (a run sets its process's count from torch_threads)
+    job = dataclasses.replace(
+        _job(tmp_path, "real"), epochs=2, ppo=PPOConfig(horizon=4), torch_threads=1
+    )
     ex = WorkerPoolExecutor(workers=1)
     try:
         pooled = ex.map([job])[0]

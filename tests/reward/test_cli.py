@@ -94,10 +94,8 @@ def test_stdin(monkeypatch, capsys):
 def test_usage_errors_exit_2(tmp_path, capsys):
     f = tmp_path / "r.py"
     f.write_text(CODE)
-    with pytest.raises(SystemExit) as info:
-        main(["check", "--task", "no_such_task", str(f)])
-    assert info.value.code == 2
-    assert "invalid choice: 'no_such_task'" in capsys.readouterr().err
+    code, _, err = _run(["check", "--task", "no_such_task", str(f)], capsys)
+    assert code == 2 and "unknown task 'no_such_task'" in err
     code, _, err = _run(["check", "--task", "ant", str(tmp_path / "missing.py")], capsys)
     assert code == 2 and "no such file" in err
     code, _, err = _run(["check", "--task", "ant", "--num-envs", "0", str(f)], capsys)

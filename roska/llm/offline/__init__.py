@@ -11,6 +11,8 @@ Modules:
 * :mod:`~roska.llm.offline.transforms`: the transform table (code templates, flat-term repair);
 * :mod:`~roska.llm.offline.library`: the term libraries (one table per family), helpers,
   family detection;
+* :mod:`~roska.llm.offline.generic`: the generic library, built from the field table of a task
+  no family knows (distances to targets, velocities, action costs, posture);
 * :mod:`~roska.llm.offline.design`: a design, its fingerprint and its ``# roska-design:`` JSON;
 * :mod:`~roska.llm.offline.render`: a design as python source and prose;
 * :mod:`~roska.llm.offline.rules`: the analysis rules, registered objects applied in order;
@@ -46,6 +48,7 @@ from roska.llm.offline.drift import (
     resolve_drift,
     revise,
 )
+from roska.llm.offline.generic import GENERIC, generic_family
 from roska.llm.offline.library import (
     FAMILIES,
     FRANKA_CABINET,
@@ -88,6 +91,7 @@ __all__ = [
     "FLAT_ATOL",
     "FLAT_RTOL",
     "FRANKA_CABINET",
+    "GENERIC",
     "HAND",
     "HELPERS",
     "LOCOMOTION",
@@ -112,6 +116,7 @@ __all__ = [
     "describe",
     "family_for",
     "family_named",
+    "generic_family",
     "is_flat",
     "parse_design",
     "profile_for",

@@ -4,7 +4,8 @@ A term is *available* for a task when every input it reads is a tensor field of 
 ``reward_state_spec`` with the per-copy shape the term expects, so tasks that share
 IsaacGymEnvs' names share a library. A task's family is the first of :data:`FAMILIES` whose
 task-aligned terms are available: ``hand`` (shadow_hand, allegro_hand, shadow_hand_upside_down),
-``franka_cabinet``, ``locomotion`` (ant, humanoid).
+``franka_cabinet``, ``locomotion`` (ant, humanoid). A task none fits (your own) gets the
+generic library built from its field table (:mod:`roska.llm.offline.generic`).
 """
 
 from __future__ import annotations
@@ -551,17 +552,26 @@ def family_for(spec: Mapping[str, Any]) -> Family:
         spec (Mapping[str, FieldSpec]): the task's reward-input spec.
 
     Returns:
-        Family: the first matching family of :data:`FAMILIES`.
+        Family: the first matching family of :data:`FAMILIES`; for a task none fits (your own
+        task's field names), the generic library built from its field table
+        (:func:`~roska.llm.offline.generic.generic_family`).
 
     Raises:
-        OfflineDesignError: when no family fits.
+        OfflineDesignError: when not one field is usable (no batched float tensor ``[N]`` or
+            ``[N, k]``).
     """
     for fam in FAMILIES:
         if any(t.primary for t in fam.available(spec)):
             return fam
+    from roska.llm.offline.generic import generic_family  # local: it builds on this module
+
+    generic = generic_family(spec)
+    if generic is not None:
+        return generic
     raise OfflineDesignError(
         "the offline designer has no reward-term library for a task with reward inputs "
-        f"{sorted(spec)}; known families: "
+        f"{sorted(spec)} (the generic library needs a batched float tensor field of shape "
+        "[N] or [N, k]); known families: "
         + "; ".join(
             f"{f.name} (needs {' + '.join(t.inputs)})"
             for f in FAMILIES
@@ -571,18 +581,26 @@ def family_for(spec: Mapping[str, Any]) -> Family:
     )
 
 
-def family_named(name: str) -> Family:
+def family_named(name: str, spec: Mapping[str, Any] | None = None) -> Family:
     """The family called ``name``.
 
     Args:
         name (str): family name.
+        spec (Mapping[str, FieldSpec] | None): the task's reward-input spec: the generic
+            family (``"generic"``) is built from it.
 
     Returns:
         Family: the family.
 
     Raises:
-        KeyError: for an unknown name.
+        KeyError: for an unknown name (or ``"generic"`` without a spec that has one).
     """
+    if name == "generic" and spec is not None:
+        from roska.llm.offline.generic import generic_family
+
+        fam = generic_family(spec)
+        if fam is not None:
+            return fam
     for f in FAMILIES:
         if f.name == name:
             return f

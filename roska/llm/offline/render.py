@@ -39,7 +39,7 @@ def render_code(design: Design, spec: Mapping[str, Any]) -> str:
     Returns:
         str: python source; its first line is the ``# roska-design:`` comment.
     """
-    fam = family_named(design.family)
+    fam = family_named(design.family, spec)
     defs = [fam.term(t.name) for t in design.terms]
     inputs = {name for d in defs for name in d.inputs}
     params = [n for n in spec if n in inputs]

@@ -1,0 +1,1 @@
+"""Examples that live outside the package (``examples.point_mass``: bring your own task)."""
