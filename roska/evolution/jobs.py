@@ -125,8 +125,8 @@ INFRASTRUCTURE_ERRORS: tuple[type[BaseException], ...] = (MemoryError, OSError, 
 
 def fault_of(err: BaseException) -> str:
     """``"infrastructure"`` for an error of the machine or the run (out of memory outside the
-    reward, a full disk, an interrupt), ``"candidate"`` for anything else a job raises (its
-    reward's code, a search where every alpha failed, a bad start state)."""
+    reward, a full disk or a missing file, an interrupt), ``"candidate"`` for anything else a
+    job raises (its reward's code, a search where every alpha failed)."""
     return "infrastructure" if isinstance(err, INFRASTRUCTURE_ERRORS) else "candidate"
 
 

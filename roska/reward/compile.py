@@ -62,7 +62,7 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 
-from roska.procs import die_with_parent
+from roska.procs import die_with_parent, limit_memory
 from roska.reward import errors
 from roska.reward.errors import (
     CompileError,
@@ -539,16 +539,10 @@ def _timeout_error(timeout_s: float, num_envs: int, extra: str = "") -> RewardTi
 def _limit_memory(memory_limit_mb: float) -> None:
     """Cap the address space at what is mapped now plus ``memory_limit_mb`` (Linux)."""
     try:
-        import resource
-
         with open("/proc/self/statm") as f:
             mapped = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
-        limit = mapped + int(memory_limit_mb * 2**20)
-        _, hard = resource.getrlimit(resource.RLIMIT_AS)
-        if hard != resource.RLIM_INFINITY:
-            limit = min(limit, hard)
-        resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
-    except (OSError, ValueError, ImportError):
+        limit_memory(mapped + int(memory_limit_mb * 2**20))
+    except (OSError, ValueError):
         pass  # no limit rather than no dry run
 
 

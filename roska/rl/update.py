@@ -20,6 +20,7 @@ batch, to float tolerance.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Iterator
 
@@ -121,6 +122,14 @@ class ActorCriticForward:
         return loc, scale, value
 
 
+@functools.lru_cache(maxsize=8)
+def _clip_bounds(clip_epsilon: float) -> tuple[float, float, float]:
+    """``(log(1 - eps), log(1 + eps), eps)`` with ``eps`` rounded to float32, as
+    ``ClipPPOLoss`` computes them from its float32 buffer (once per value, not per minibatch)."""
+    eps = torch.tensor(clip_epsilon)
+    return float((-eps).log1p()), float(eps.log1p()), float(eps)
+
+
 def normal_log_prob(x: Tensor, loc: Tensor, scale: Tensor) -> Tensor:
     """``log N(x; loc, scale)`` summed over the last dimension ``[..., A] -> [...]`` (as
     ``torch.distributions.Normal`` computes it, inside torchrl's ``IndependentNormal``)."""
@@ -163,8 +172,8 @@ def clip_ppo_loss(
         adv = (adv - adv.mean()) / adv.std().clamp_min(ADV_EPS)
     log_prob = normal_log_prob(batch.action, loc, scale)
     log_weight = (log_prob - batch.log_prob).unsqueeze(-1)
-    eps = torch.tensor(clip_epsilon)  # float32, as ClipPPOLoss's buffer
-    log_weight_clip = log_weight.clamp(float((-eps).log1p()), float(eps.log1p()))
+    low, high, c = _clip_bounds(clip_epsilon)
+    log_weight_clip = log_weight.clamp(low, high)
     gain = torch.minimum(log_weight.exp() * adv, log_weight_clip.exp() * adv)
     out = {"loss_objective": -gain.mean()}
     with torch.no_grad():
@@ -175,7 +184,6 @@ def clip_ppo_loss(
         out["loss_entropy"] = -entropy_coeff * entropy.mean()
     error = (batch.value_target - value) ** 2
     if clip_value:
-        c = float(eps)
         delta = value - batch.state_value
         clipped = delta.clamp(-c, c)
         with torch.no_grad():

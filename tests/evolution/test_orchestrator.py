@@ -5,12 +5,12 @@ import json
 from pathlib import Path
 
 import pytest
+from doubles import KilledAfter, ScriptedDesigner
 from hydra import compose, initialize_config_dir
 
 from roska.config import register_configs, to_dataclass
-from roska.evolution.executors import InProcessExecutor, LocalPoolExecutor
+from roska.evolution.executors import LocalPoolExecutor
 from roska.evolution.orchestrator import CoEvolution
-from roska.llm.base import Reply
 from roska.metrics import planned_tts
 from roska.records import Summary
 
@@ -134,20 +134,6 @@ def compute_reward(velocity: torch.Tensor, up_proj: torch.Tensor) -> Tuple[torch
 BAD = "I cannot write code today."
 
 
-class ScriptedDesigner:
-    """Replies from a script, one list of K texts per request."""
-
-    model = "scripted"
-
-    def __init__(self, script):
-        self.script = list(script)
-        self.requests = []
-
-    def generate(self, request):
-        self.requests.append(request)
-        return [Reply(text=t, model=self.model) for t in self.script.pop(0)]
-
-
 def test_compile_failures_count_toward_k_and_all_failed_batches_are_asked_again(tmp_path):
     cfg = cfg_for("method=eureka", *FAST, "scale.rounds=1")
     designer = ScriptedDesigner([[BAD, BAD], [BAD, GOOD.format(w=1.0)]])
@@ -189,20 +175,6 @@ def test_dynamic_population_keeps_best_until_improvement(tmp_path, monkeypatch):
     assert designer.requests[2].messages == designer.requests[1].messages
     assert designer.requests[2].seed != designer.requests[1].seed
     assert "0.5 * velocity" not in designer.requests[2].messages[-1]["content"]
-
-
-class KilledAfter(InProcessExecutor):
-    def __init__(self, n):
-        self.left = n
-
-    def map(self, jobs):
-        out = []
-        for j in jobs:
-            if self.left == 0:
-                raise KeyboardInterrupt("killed")
-            self.left -= 1
-            out.append(super().map([j])[0])
-        return out
 
 
 def _comparable(summary):

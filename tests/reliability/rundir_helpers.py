@@ -6,12 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+from doubles import KilledAfter, ScriptedDesigner  # noqa: F401 - re-exported to the tests
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from roska.config import register_configs, to_dataclass
-from roska.evolution.executors import InProcessExecutor
-from roska.llm.base import Reply
 
 ROOT = Path(__file__).resolve().parents[2]
 CONF = str(ROOT / "conf")
@@ -52,35 +51,6 @@ def write_config(run_dir, cfg):
     Path(run_dir).mkdir(parents=True, exist_ok=True)
     (Path(run_dir) / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
 
-
-class ScriptedDesigner:
-    """Replies from a script, one list of K texts per request."""
-
-    model = "scripted"
-
-    def __init__(self, script):
-        self.script = list(script)
-        self.requests = []
-
-    def generate(self, request):
-        self.requests.append(request)
-        return [Reply(text=t, model=self.model) for t in self.script.pop(0)]
-
-
-class KilledAfter(InProcessExecutor):
-    """Trains ``n`` jobs, then the run is killed (as the orchestrator tests do it)."""
-
-    def __init__(self, n):
-        self.left = n
-
-    def map(self, jobs):
-        out = []
-        for j in jobs:
-            if self.left == 0:
-                raise KeyboardInterrupt("killed")
-            self.left -= 1
-            out.append(super().map([j])[0])
-        return out
 
 
 def comparable(summary, run_dir):

@@ -1,0 +1,34 @@
+"""Test doubles shared by the orchestrator and reliability tests (``tests/`` is on sys.path)."""
+
+from roska.evolution.executors import InProcessExecutor
+from roska.llm.base import Reply
+
+
+class ScriptedDesigner:
+    """Replies from a script, one list of K texts per request."""
+
+    model = "scripted"
+
+    def __init__(self, script):
+        self.script = list(script)
+        self.requests = []
+
+    def generate(self, request):
+        self.requests.append(request)
+        return [Reply(text=t, model=self.model) for t in self.script.pop(0)]
+
+
+class KilledAfter(InProcessExecutor):
+    """Trains ``n`` jobs, then the run is killed (``KeyboardInterrupt``)."""
+
+    def __init__(self, n):
+        self.left = n
+
+    def map(self, jobs):
+        out = []
+        for j in jobs:
+            if self.left == 0:
+                raise KeyboardInterrupt("killed")
+            self.left -= 1
+            out.append(super().map([j])[0])
+        return out
