@@ -5,16 +5,17 @@ PY := $(VENV)/bin/python
 export LITELLM_LOCAL_MODEL_COST_MAP := True
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint bench setup clean
+.PHONY: demo test lint bench setup clean study
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $@
 
-# the tests also exercise the optional faces: SB3, MP4 video, ONNX export, the joblib launcher, W&B
+# the tests also exercise the optional faces: SB3, MP4 video, ONNX export, the joblib and
+# submitit launchers, W&B, Ray
 $(VENV)/.test-installed: $(VENV)/.installed
-	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,sb3,video,onnx,sweep,wandb]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,sb3,video,onnx,sweep,wandb,cluster,ray]'
 	touch $@
 
 setup: $(VENV)/.installed
@@ -28,6 +29,15 @@ test: $(VENV)/.test-installed
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
+
+$(VENV)/.study-installed: $(VENV)/.installed
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[sweep]'
+	touch $@
+
+# the CPU study (README): trains what results/cpu/ lacks, then regenerates the README's section
+study: $(VENV)/.study-installed
+	$(PY) -m roska.main -m +study=cpu $(ARGS)
+	$(PY) -m roska.report results/cpu --out results/cpu/figures --readme README.md
 
 $(VENV)/.bench: $(VENV)/.installed benchmarks/requirements.txt
 	$(PY) -m pip install --quiet -c constraints.txt -r benchmarks/requirements.txt

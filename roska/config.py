@@ -600,7 +600,8 @@ class ExecutorConfig:
             thread each), ``inprocess`` (this process: for debugging; a reward that crashes
             the process takes the run with it) or ``ray``.
         workers: worker processes of ``pool``.
-        address: Ray's cluster address.
+        address: Ray's address (``None`` or ``local``: a local instance; ``auto``,
+            ``host:port`` or ``ray://host:port``: a running cluster).
         memory_gb: memory ceiling of each worker process in GiB (0: 80% of the machine's
             memory, split between the workers).
         stall_timeout_s: a job that finishes no epoch for this long is stopped (a hang) ...
@@ -626,6 +627,11 @@ class ExecutorConfig:
                f"must be > 0, got {self.stall_timeout_s}")
         _check(self.stall_factor >= 1, "executor.stall_factor",
                f"must be >= 1, got {self.stall_factor}")
+        if self.kind == "ray":
+            import importlib.util
+
+            _check(importlib.util.find_spec("ray") is not None, "executor.kind",
+                   "executor.kind=ray needs Ray: pip install 'roska[ray]' (or pip install ray)")
 
 
 @dataclass
@@ -651,6 +657,14 @@ class Config:
     ``resume``: a run directory of an interrupted run; its own ``config.yaml`` is used and the
     run continues there from its last completed candidate. Only overrides that do not change
     the experiment are applied (:data:`roska.rundir.SAFE_KEYS`); any other is refused.
+    ``resume=auto``: the run directory is Hydra's (a fixed ``hydra.run.dir``, or a sweep's
+    subdir); a run of the same config found there is continued, an empty one starts anew, and a
+    run of another config there is refused naming the keys (the study's mode).
+
+    ``results_dir``: where a finished run copies its small records
+    (:func:`roska.publish.publish`), to ``<results_dir>/<run directory's name>/``; a run whose
+    finished records of the same config are already there is skipped (its summary reported,
+    nothing trained). ``None``: nothing is copied.
 
     ``torch_threads``: torch's intra-op threads in every process of the run (the run's own and
     each training worker's), set at start-up whatever ``OMP_NUM_THREADS`` the launcher left
@@ -672,6 +686,7 @@ class Config:
     eval: EvalConfig = field(default_factory=EvalConfig)
     seed: int = 0
     resume: str | None = None
+    results_dir: str | None = None
     logger: str = "csv"
     progress: bool = True
     mujoco_threads: int = 2
@@ -700,6 +715,8 @@ class Config:
         _check(self.torch_threads >= 1, "torch_threads",
                f"must be >= 1 (fixed in every process of the run), got {self.torch_threads}")
         _check(0 <= self.seed < 2**31, "seed", f"must be in [0, 2**31), got {self.seed}")
+        _check(self.resume is None or self.resume.strip() != "", "resume",
+               "must be a run directory or auto, got an empty string")
 
 
 def register_configs() -> None:

@@ -1,6 +1,9 @@
 """Entry point: ``python -m roska.main task=humanoid method=roska scale=small seed=3``.
 
-``python -m roska.main resume=<run dir>`` continues an interrupted run in its own directory.
+``python -m roska.main resume=<run dir>`` continues an interrupted run in its own directory;
+``resume=auto`` continues the run in Hydra's own directory when it holds one of the same config
+(the study: ``python -m roska.main -m +study=cpu``, README). With ``results_dir`` a finished
+run copies its small records there (:mod:`roska.publish`), and a run already there is skipped.
 Every method, baselines included, is a schedule (``conf/method/*.yaml``) run by the same
 :class:`~roska.evolution.orchestrator.CoEvolution`; this module builds its components once
 (task card, designer, executor, run-level logger) and injects them.
@@ -20,6 +23,7 @@ from typing import Any
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
@@ -31,9 +35,10 @@ from roska.evolution.workers import WorkerLimits
 from roska.llm.base import LLMError
 from roska.llm.factory import make_designer
 from roska.procs import fix_torch_threads
+from roska.publish import publish, published_summary
 from roska.records import CorruptRecord, RecordError, Summary
 from roska.rl.loggers import close_logger, make_logger_for
-from roska.rundir import RunLock, check_new_run_dir, resume_config
+from roska.rundir import RunLock, check_new_run_dir, holds_run_of, resume_config
 
 log = logging.getLogger(__name__)
 
@@ -90,13 +95,29 @@ def run(cfg: Config, run_dir: Path, resumed: bool = False) -> Summary:
 
     A new run (``resumed=False``) needs an empty directory; a resumed run that had finished
     returns its summary and runs nothing. The process's torch threads are fixed first
-    (``cfg.torch_threads``; the workers fix theirs alike), whatever the launcher left.
+    (``cfg.torch_threads``; the workers fix theirs alike), whatever the launcher left. With
+    ``cfg.results_dir``, a run published there already is skipped, and a finished run is
+    published there (also one that had finished before).
     """
     fix_torch_threads(cfg.torch_threads)
     try:
         task_class(cfg.task.name, cfg.task.module)  # imports task.module; an unknown task fails here
     except KeyError as err:
         raise ConfigError(f"task.name: {err.args[0] if err.args else err}") from None
+    dest = Path(cfg.results_dir) / run_dir.name if cfg.results_dir else None
+    if dest is not None:
+        present = published_summary(dest, cfg)
+        if present is not None:
+            log.info("%s holds this run's finished records: skipped", dest)
+            return present
+    summary = _run_locked(cfg, run_dir, resumed)
+    if dest is not None and summary.status == "finished":
+        publish(run_dir, dest)
+        log.info("records published to %s", dest)
+    return summary
+
+
+def _run_locked(cfg: Config, run_dir: Path, resumed: bool) -> Summary:
     with RunLock(run_dir):
         if not resumed:
             check_new_run_dir(run_dir, cfg)
@@ -130,7 +151,8 @@ def resolve(
     """The config, the run directory and whether the run resumes.
 
     Hydra's output directory for a new run; for ``resume=DIR``, DIR and its own config with
-    the command line's safe overrides (:func:`roska.rundir.resume_config`).
+    the command line's safe overrides (:func:`roska.rundir.resume_config`); for
+    ``resume=auto``, Hydra's output directory, resumed when it holds a run of this config.
 
     Args:
         dcfg: the composed config.
@@ -139,10 +161,18 @@ def resolve(
     cfg = to_dataclass(dcfg)
     if cfg.resume is None:
         return cfg, Path(HydraConfig.get().runtime.output_dir), False
+    if cfg.resume == "auto":
+        run_dir = Path(HydraConfig.get().runtime.output_dir)
+        cfg.resume = None
+        return cfg, run_dir, holds_run_of(run_dir, cfg)
     run_dir = Path(cfg.resume).expanduser().resolve()
     if overrides is None:
         overrides = list(HydraConfig.get().overrides.task) if HydraConfig.initialized() else []
     return resume_config(run_dir, dcfg, overrides), run_dir, True
+
+
+class RunFailedError(RuntimeError):
+    """A job of a sweep failed with one of :data:`REPORTED` (its message)."""
 
 
 #: errors that are the user's to act on: one message (it says what to do), exit status 1
@@ -155,7 +185,13 @@ def main(dcfg: DictConfig) -> float:
         cfg, run_dir, resumed = resolve(dcfg)
         s = run(cfg, run_dir, resumed)
     except REPORTED as err:
-        raise SystemExit(f"roska: {type(err).__name__}: {err}") from None
+        message = f"roska: {type(err).__name__}: {err}"
+        if HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN:
+            # a SystemExit in one job of a joblib sweep stops its other jobs; an exception
+            # marks only this job failed (Hydra raises it once the sweep's jobs are done)
+            log.error(message)
+            raise RunFailedError(message) from None
+        raise SystemExit(message) from None
     print(
         f"{s.task} {s.method} scale={s.scale} seed={s.seed}: "
         f"MTS = {s.mts:.4f} (TTS {s.tts_epochs} epochs) -> {run_dir}"

@@ -42,6 +42,7 @@ SAFE_KEYS = (
     "progress",
     "logger",
     "mujoco_threads",
+    "results_dir",
 )
 #: compared neither: where the run resumes from
 IGNORED_KEYS = (*SAFE_KEYS, "resume")
@@ -197,15 +198,15 @@ def _fresh(run_dir: Path) -> bool:
                for e in run_dir.iterdir())
 
 
-def check_new_run_dir(run_dir: Path, cfg: Config) -> None:
-    """Refuse to start a new run in a directory that holds anything but Hydra's own files.
+def holds_run_of(run_dir: Path, cfg: Config) -> bool:
+    """Whether ``run_dir`` holds a run of ``cfg`` (``False``: missing or fresh).
 
     Raises:
-        RunDirError: the directory holds a run of another config (names the differing keys),
-            a run of the same config (use ``resume=``), or other files.
+        RunDirError: the directory holds a run of another config (names the differing keys)
+            or files that are no roska run's.
     """
     if not run_dir.exists() or _fresh(run_dir):
-        return
+        return False
     if not (run_dir / "config.yaml").exists():
         raise RunDirError(
             f"{run_dir} is not empty and holds no roska run (no config.yaml); a new run starts "
@@ -217,10 +218,21 @@ def check_new_run_dir(run_dir: Path, cfg: Config) -> None:
             f"{run_dir} holds a run of another config, which differs in: {'; '.join(diff)}. "
             "Choose another hydra.run.dir (a run directory holds one run)"
         )
-    raise RunDirError(
-        f"{run_dir} already holds a run of this config; continue it with resume={run_dir} "
-        "(a run directory with records is never reused by a new run)"
-    )
+    return True
+
+
+def check_new_run_dir(run_dir: Path, cfg: Config) -> None:
+    """Refuse to start a new run in a directory that holds anything but Hydra's own files.
+
+    Raises:
+        RunDirError: the directory holds a run of another config (names the differing keys),
+            a run of the same config (use ``resume=``), or other files.
+    """
+    if holds_run_of(run_dir, cfg):
+        raise RunDirError(
+            f"{run_dir} already holds a run of this config; continue it with resume={run_dir} "
+            "(or resume=auto; a run directory with records is never reused by a new run)"
+        )
 
 
 def resume_config(run_dir: Path, dcfg: DictConfig, overrides: Sequence[str]) -> Config:
@@ -272,6 +284,7 @@ __all__ = [
     "RunLock",
     "RunLocked",
     "check_new_run_dir",
+    "holds_run_of",
     "config_diff",
     "load_saved_config",
     "resume_config",

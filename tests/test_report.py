@@ -7,6 +7,7 @@ one runs the report on a real smoke run of ``python -m roska.main``.
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -16,8 +17,10 @@ import pytest
 from roska.records import (
     BatchRecord,
     BestEntry,
+    BestRecord,
     CandidateRecord,
     CandidatesFile,
+    EvalRecord,
     JobResult,
     LLMUsage,
     RewardSpec,
@@ -320,7 +323,9 @@ def test_hns_undefined_when_human_equals_sparse(tmp_path):
     md = build_report([tmp_path / "r"], tmp_path / "rep").read_text()
     assert "ant (scale=smoke): HNS undefined: |MTS_human - MTS_sparse| = 0.0" in md
     assert not (tmp_path / "rep" / "hns.png").exists()
-    assert "## Best score" not in md  # no co-evolution runs: no curves, searches or diffs
+    # no co-evolution runs: no searches or diffs; the baselines' own curves (Fig. 5) remain
+    assert "## Fusion-ratio searches" not in md and "## Reward evolution" not in md
+    assert "## Best score" in md and _is_png(tmp_path / "rep" / "curves_ant.png")
 
 
 def test_cli_prints_the_path_and_fails_without_runs(sweep, tmp_path, capsys):
@@ -395,3 +400,224 @@ def test_a_run_with_a_video_gets_a_gif_strip_in_the_report(tmp_path):
     assert 2 <= len(gif) <= 24
     # a run without a video adds nothing
     assert section_videos([types.SimpleNamespace(path=tmp_path, label="x")], out) == []
+
+
+# -- the README's results section (results/cpu layout) ----------------------------------------
+def _cpu_run(cpu, method, seed, mts, eval_score=float("nan"), *, task="ant", label="",
+             alpha=None, tts=8, sequential=8, wall_s=180.0, co=False):
+    """A run directory as the CPU study commits it: config, summary, rounds, candidates,
+    ``best/best.json``, ``best/eval.json``, the best reward's code, the job's ``result.json``
+    (one job of ``tts`` epochs reaching ``mts``); no checkpoints, no logs."""
+    name = method if alpha is None else f"{method}{alpha:g}"
+    d = cpu / f"{task}_{name}_seed{seed}"
+    key = f"b00_{method}"
+    if co:
+        code = "rounds/b00/ask0/reward_b00_a0_k0.py"
+        (d / code).parent.mkdir(parents=True)
+        (d / code).write_text("def compute_reward(x):\n    return x, {}\n")
+        spec, rname = RewardSpec("code", "reward_b00_a0_k0"), "reward_b00_a0_k0"
+    else:
+        code, spec, rname = None, RewardSpec("builtin", method), method
+    JobResult(key=key, records=_records(_ramp(tts, mts)), state_path=f"jobs/{key}/state.pt",
+              epochs=tts, frames=tts * FPE).save(d / "jobs" / key / "result.json")
+    cand = CandidateRecord(0, 0, rname, "ok", reward=spec, code_path=code, score=mts,
+                           epochs=tts, frames=tts * FPE, job=key)
+    RoundsFile(batches=[BatchRecord(0, 0, [cand], "new best", rname, mts, None, rname)]).save(
+        d / "rounds.json")
+    CandidatesFile(candidates=[cand]).save(d / "candidates.json")
+    BestRecord(score=mts, batch=0, reward=spec, code_path=code).save(d / "best" / "best.json")
+    EvalRecord(episodes=64, score=eval_score).save(d / "best" / "eval.json")
+    search = "fixed" if alpha is not None else "scbo"
+    (d / "config.yaml").write_text(
+        f"seed: {seed}\ntask:\n  name: {task}\nmethod:\n  name: {method}\n  search: {search}\n"
+        f"  alpha: {0.5 if alpha is None else alpha}\n")
+    Summary(task=task, method=method, scale="smoke", seed=seed, label=label, mts=mts,
+            tts_epochs=tts, tts_frames=tts * FPE, planned_tts_epochs=tts,
+            sequential_epochs=sequential, frames_per_epoch=FPE, batches=1, candidates=1,
+            best_reward=code, best_checkpoint="best/policy.pt",
+            best_history=[BestEntry(0, mts, code, rname)], llm=_llm(2 if co else 0),
+            eval_score=eval_score, eval_episodes=64, wall_s=wall_s).save(d / "summary.json")
+    return d
+
+
+README = "# project\n\nintro text\n\n<!-- roska.report results: begin -->\nstale\n" \
+         "<!-- roska.report results: end -->\n\n## After\n\ntail text\n"
+
+
+@pytest.fixture
+def cpu(tmp_path):
+    """``<project>/results/cpu`` with numbers chosen so every compared cell is known."""
+    cpu = tmp_path / "proj" / "results" / "cpu"
+    for seed in (0, 1, 2):
+        # roska: MTS 1, 2, 3 (mean 2, t-interval half-width 4.303 / sqrt(3) = 2.48)
+        _cpu_run(cpu, "roska", seed, 1.0 + seed, 1.0 + seed, tts=40, sequential=20,
+                 wall_s=1800.0, co=True)
+        # eureka: MTS 0.5 below roska's on every seed; evaluation differences -1, +1, 0
+        _cpu_run(cpu, "eureka", seed, 0.5 + seed, (2.0, 1.0, 3.0)[seed], tts=40, sequential=10,
+                 wall_s=1800.0, co=True)
+        # roska_frozen: the same MTS as roska on every seed, no evaluation
+        _cpu_run(cpu, "roska_frozen", seed, 1.0 + seed, tts=40, sequential=20, co=True)
+        _cpu_run(cpu, "sparse_seq", seed, 0.1 * (seed + 1), 0.0, tts=2, sequential=2,
+                 label="sparse_seq(epochs=sequential)")
+    for seed, alpha in ((0, 0.0), (1, 0.0), (0, 1.0), (1, 1.0)):
+        _cpu_run(cpu, "roska_fixed", seed, 1.0 + alpha + seed, tts=40, sequential=20, co=True,
+                 alpha=alpha, label=f"roska_fixed(alpha={alpha:g})")
+    # an older summary without a label: its alpha comes from config.yaml
+    _cpu_run(cpu, "roska_fixed", 0, 0.25, alpha=0.5, tts=40, co=True)
+    _cpu_run(cpu, "sparse", 0, 0.0)
+    _cpu_run(cpu, "human", 0, 1.0)
+    _cpu_run(cpu, "roska", 0, 2.0, task="humanoid", wall_s=1800.0, co=True)
+    _cpu_run(cpu, "eureka", 0, 1.0, task="humanoid", wall_s=1800.0, co=True)
+    return cpu
+
+
+def test_verdicts_and_signed_differences():
+    from roska.report.readme import fmt_diff, verdict
+
+    assert verdict(*mean_ci([0.5, 0.5, 0.5])) == "ROSKA higher"
+    assert verdict(*mean_ci([-1.0, -1.2, -0.8])) == "ROSKA lower"
+    assert verdict(*mean_ci([-1.0, 1.0, 0.0])) == "not distinguishable"
+    assert verdict(*mean_ci([0.0, 0.0])) == "not distinguishable"  # [0, 0] holds 0
+    assert verdict(*mean_ci([2.0])) == "one seed, no interval"
+    assert verdict(*mean_ci([])) == "no paired seeds"
+    assert fmt_diff(*mean_ci([0.5, 0.5, 0.5])) == "+0.50 ± 0.00 (n=3)"
+    assert fmt_diff(*mean_ci([-1.0, 1.0, 0.0])) == "0.00 ± 2.48 (n=3)"
+    assert fmt_diff(*mean_ci([-0.25])) == "-0.25 (n=1, anecdotal)"
+
+
+def test_results_section_numbers_tables_and_figures(cpu, tmp_path):
+    out = tmp_path / "rep"
+    md = build_report([cpu], out).read_text()
+    res = (out / "results.md").read_text()
+    # Table 1: tasks as columns (MTS, evaluation), every method a row, mean ± 95% t-CI (n)
+    t1 = res[res.index("#### Table 1"):res.index("#### Paired")]
+    assert "| method | ant MTS | ant held-out evaluation | humanoid MTS | " in t1
+    assert "| roska | 2.00 ± 2.48 (n=3) | 2.00 ± 2.48 (n=3) | 2.00 (n=1, anecdotal) | —" in t1
+    assert "| sparse_seq(epochs=sequential) | 0.20 ± 0.25 (n=3) | 0.00 ± 0.00 (n=3) | — |" in t1
+    # paired: roska − eureka MTS +0.5 on every seed (excludes 0), evaluation -1, +1, 0
+    assert ("| ant | roska − eureka | +0.50 ± 0.00 (n=3) | ROSKA higher | 0.00 ± 2.48 (n=3) "
+            "| not distinguishable |") in res
+    assert ("| ant | roska − roska_frozen | 0.00 ± 0.00 (n=3) | not distinguishable | — "
+            "| no paired seeds |") in res
+    assert "| ant | roska − sparse_seq(epochs=sequential) | +1.80 ± 2.24 (n=3) | " in res
+    assert "| humanoid | roska − eureka | +1.00 (n=1, anecdotal) | one seed, no interval |" in res
+    # findings, in words, with their numbers (no-difference outcomes included)
+    assert ("- ant: ROSKA − Eureka MTS +0.50 ± 0.00 (n=3): ROSKA higher; held-out evaluation "
+            "0.00 ± 2.48 (n=3): not distinguishable.") in res
+    assert ("- ant: ROSKA − roska_frozen MTS 0.00 ± 0.00 (n=3): not distinguishable; "
+            "held-out evaluation: no paired seeds.") in res
+    # Table 2: fixed alphas are separate rows (the unlabelled one by its config), then SC-BO
+    t2 = res[res.index("#### Table 2"):res.index("#### HNS")]
+    rows = [line.split(" | ")[0] for line in t2.splitlines() if line.startswith("| roska")]
+    assert rows == ["| roska_fixed(alpha=0)", "| roska_fixed(alpha=0.5)", "| roska_fixed(alpha=1)",
+                    "| roska (SC-BO)"]
+    assert "| roska_fixed(alpha=0) | 1.50 ± 6.35 (n=2, anecdotal) |" in t2
+    assert "| roska_fixed(alpha=1) | 2.50 ± 6.35 (n=2, anecdotal) |" in t2
+    assert "Table 3" not in res  # no roska_tts* runs
+    assert "| roska | 2.00 |" in res[res.index("#### HNS"):]  # (2 - 0) / |1 - 0|
+    # cost: mean wall time per run and hours in all
+    assert "- roska: 4 runs, 30.0 min per run on average, 2.00 h in all" in res
+    assert "- sparse: 1 run, 3.0 min per run on average, 0.05 h in all" in res
+    assert "- all 21 runs: 4.65 h" in res  # 4 x 2 x 1800 s + 13 x 180 s
+    # figures: Fig. 5 (baselines included) and the matched-budget plots, linked from both files
+    for name in ("curves_ant.png", "curves_humanoid.png", "budget_ant_smoke.png",
+                 "budget_humanoid_smoke.png"):
+        assert _is_png(out / name), name
+        assert f"]({name})" in res and f"]({name})" in md
+    curves = md[md.index("## Best score"):md.index("## Fusion-ratio")]
+    assert "| ant_sparse_seq-epochs-sequential_smoke_s0 | sparse_seq(epochs=sequential) |" in curves
+    # the committed layout (no state.pt, no logs) reads without notes; no paths, no dates
+    assert "Notes on the records" not in md and "state.pt" not in md
+    assert str(tmp_path) not in res and "202" not in res
+
+
+def test_baseline_curve_is_the_running_max_of_its_job(tmp_path):
+    d = _cpu_run(tmp_path, "sparse_tts", 0, 1.0, tts=4)
+    job = json.loads((d / "jobs" / "b00_sparse_tts" / "result.json").read_text())
+    for rec, s in zip(job["records"], (0.5, 0.2, 1.0, 0.7), strict=True):
+        rec["task_score"] = s
+    (d / "jobs" / "b00_sparse_tts" / "result.json").write_text(json.dumps(job))
+    c = best_so_far_curve(load_run(d))
+    assert c.x == [1, 2, 3, 4] and c.y == [0.5, 0.5, 1.0, 1.0] and c.total_epochs == 4
+    (d / "rounds.json").unlink()  # without rounds.json: the jobs in key order
+    assert best_so_far_curve(load_run(d)).y == [0.5, 0.5, 1.0, 1.0]
+
+
+def test_learning_curves_are_window_means_of_a_baselines_job(tmp_path):
+    from roska.report.build import LEARNING_WINDOW, section_learning
+
+    d = _cpu_run(tmp_path, "human", 0, 1.0, tts=4)
+    path = d / "jobs" / "b00_human" / "result.json"
+    job = json.loads(path.read_text())
+    w = LEARNING_WINDOW
+    # 2 windows: 0.0 ... then 1.0 ..., and 10 epochs that fill no window
+    job["records"] = [{"epoch": i, "task_score": 0.0 if i < w else 1.0} for i in range(2 * w + 10)]
+    job["epochs"] = 2 * w + 10
+    path.write_text(json.dumps(job))
+    run = load_run(d)
+    run.label = "ant_human_s0"
+    (tmp_path / "out").mkdir()
+    lines = section_learning([run], tmp_path / "out")
+    assert (tmp_path / "out" / "learning_ant.png").exists()
+    assert f"| ant_human_s0 | {w}: 0.00, {2 * w}: 1.00 |" in lines
+    assert section_learning([], tmp_path / "out") == []
+
+
+@pytest.fixture
+def no_figures(monkeypatch):
+    """The report's plot functions replaced by stubs writing a placeholder (speed: the text
+    does not depend on the figures' pixels)."""
+    import roska.report.build as build
+
+    def stub(*args, **kwargs):
+        path = next(a for a in args if isinstance(a, Path))
+        path.write_bytes(b"placeholder")
+
+    for name in ("plot_alpha_trials", "plot_budget", "plot_curves", "plot_hns",
+                 "plot_learning_curves"):
+        monkeypatch.setattr(build, name, stub)
+
+
+def test_readme_section_rewrite_and_check(cpu, tmp_path, capsys, no_figures):
+    proj = cpu.parents[1]
+    readme = proj / "README.md"
+    readme.write_text(README)
+    args = [str(cpu), "--out", str(cpu / "figures")]
+    # no markers: one-line error naming them, nothing written
+    (proj / "OTHER.md").write_text("# no markers\n")
+    assert report_main([*args, "--check", str(proj / "OTHER.md")]) == 2
+    err = capsys.readouterr().err
+    assert "<!-- roska.report results: begin -->" in err and "results: end -->" in err
+    assert len(err.strip().splitlines()) == 1 and not (cpu / "figures").exists()
+    assert report_main([*args, "--check", str(readme)]) == 1  # the stale section
+    assert "-stale" in capsys.readouterr().out
+    assert report_main([*args, "--readme", str(readme)]) == 0
+    text = readme.read_text()
+    head, tail = README.split("stale\n")
+    assert text.startswith(head) and text.endswith(tail)
+    section = text[len(head):-len(tail)]
+    assert section == (cpu / "figures" / "results.md").read_text()
+    assert "](results/cpu/figures/budget_ant_smoke.png)" in section  # relative to the README
+    assert "](results/cpu/figures/curves_ant.png)" in section
+    capsys.readouterr()
+    assert report_main([*args, "--check", str(readme)]) == 0
+    assert report_main([*args, "--readme", str(readme)]) == 0
+    assert readme.read_text() == text  # byte-identical on a re-run
+    # the same records elsewhere give the same text (no absolute paths, no dates)
+
+    copy = tmp_path / "copy"
+    shutil.copytree(proj, copy)
+    assert report_main([str(copy / "results" / "cpu"), "--out",
+                        str(copy / "results" / "cpu" / "figures"),
+                        "--check", str(copy / "README.md")]) == 0
+    # a record changes: --check fails with a unified diff of the section
+    s = json.loads((cpu / "ant_eureka_seed2" / "summary.json").read_text())
+    s["mts"] = 0.0  # roska − eureka MTS: 0.5, 0.5, 3.0 -> interval holds 0
+    (cpu / "ant_eureka_seed2" / "summary.json").write_text(json.dumps(s))
+    capsys.readouterr()
+    assert report_main([*args, "--check", str(readme)]) == 1
+    out = capsys.readouterr().out
+    assert "--- README.md (as it is)" in out and "+++ README.md (from the records)" in out
+    assert "-| ant | roska − eureka | +0.50 ± 0.00 (n=3) | ROSKA higher |" in out
+    assert "+| ant | roska − eureka | +1.33 ± 3.59 (n=3) | not distinguishable |" in out
+    assert readme.read_text() == text  # --check writes nothing into the README

@@ -2,23 +2,37 @@
 
 Usage::
 
-    python -m roska.report RUN_DIR... [--out DIR]
+    python -m roska.report RUN_DIR... [--out DIR] [--readme README | --check README]
 
 Each ``RUN_DIR`` is a run directory (one holding ``summary.json``) or any folder above some, such
-as a Hydra multirun sweep (``multirun/<date>/``): it is searched recursively, and directories that
-look like runs but have no ``summary.json`` (killed or still running) are skipped with a note. The
-report goes to ``DIR/report.md`` (default ``./report/``), its PNGs next to it, and the path of the
-markdown file is printed. It holds: the runs included (path, task, method, scale, seed, MTS, TTS,
-wall time, LLM tokens and cost) and what in their records does not add up; Table 1 (MTS, mean ±
-sample std over seeds, per scale); Table 3 (TTS epochs and frames and their ratio to Eureka's);
-the HNS of Eq. 11 from mean MTS (``hns.png``, where human and sparse runs exist); the
-best-so-far score against cumulative epochs of the co-evolution runs (``curves_<task>.png``,
-Fig. 5); each evolved candidate's alpha trials with the GP posterior
+as a Hydra multirun sweep (``multirun/<date>/``) or the committed records of a study
+(``results/cpu/``: summaries, rounds, job results and reward code, without checkpoints or logs):
+it is searched recursively, and directories that look like runs but have no ``summary.json``
+(killed or still running) are skipped with a note. The report goes to ``DIR/report.md``
+(default ``./report/``), its PNGs next to it, and the path of the markdown file is printed. It
+holds: the runs included (path, task, method, scale, seed, MTS, TTS, wall time, LLM tokens and
+cost) and what in their records does not add up; Table 1 (MTS and held-out evaluation, mean ±
+95% t-interval over seeds, per scale); paired differences against Eureka and roska_frozen;
+Table 3 (TTS epochs and frames and their ratio to Eureka's); the HNS of Eq. 11 from mean MTS
+(``hns.png``, where human and sparse runs exist); each method's MTS and evaluation against its
+TTS and sequential epochs (``budget_<task>_<scale>.png``, the matched baselines); the best-so-far
+score against cumulative epochs of every run, co-evolution runs and single-policy baselines
+(``curves_<task>.png``, Fig. 5); each evolved candidate's alpha trials with the GP posterior
 (``alpha_<run>_b<NN>.png``); and per co-evolution run the batch outcomes and the diffs between
-consecutive best rewards. For example::
+consecutive best rewards.
+
+``DIR/results.md`` is the README's compact results section (:mod:`roska.report.readme`), a pure
+function of the records: Table 1, ROSKA's paired differences with a verdict (against Eureka,
+roska_frozen and each matched baseline), Table 2 and 3 where such runs exist, HNS, the wall time
+per method, the figures, and the findings in words. ``--readme README`` rewrites the lines
+between README's ``<!-- roska.report results: begin -->`` and ``<!-- roska.report results:
+end -->`` with it (figure links relative to README's folder); ``--check README`` writes nothing
+into README and exits 1 with a unified diff when that section differs from the records (give it
+the ``--out`` that ``--readme`` had). For example::
 
     python -m roska.main -m task=ant method=roska,eureka,human,sparse seed=0,1,2
     python -m roska.report multirun/2026-12-13_10-00-00 --out report/ant
+    python -m roska.report results/cpu --out results/cpu/figures --readme README.md
 """
 
 from roska.report.build import build_report, write_report

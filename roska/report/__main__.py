@@ -1,17 +1,25 @@
-"""``python -m roska.report RUN_DIR... [--out DIR]``: see :mod:`roska.report`."""
+"""``python -m roska.report RUN_DIR... [--out DIR] [--readme README | --check README]``.
+
+See :mod:`roska.report`.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 from collections.abc import Sequence
+from pathlib import Path
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Parse the command line, write the report, print its path.
+    """Parse the command line, write the report (and the README's section), print its path.
 
     Returns:
-        0 when a report with at least one run was written, 1 when no finished run was found.
+        0 when a report with at least one run was written (and, with ``--check``, the README's
+        section says what the records say); 1 when no finished run was found or ``--check``
+        found a difference (printed as a unified diff); 2 when the README cannot be used (no
+        such file, no markers).
     """
     parser = argparse.ArgumentParser(
         prog="python -m roska.report",
@@ -20,16 +28,57 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("runs", nargs="+", metavar="RUN_DIR",
                         help="run directories or folders searched recursively for them")
     parser.add_argument("--out", default="report", metavar="DIR",
-                        help="output folder for report.md and its PNGs (default: ./report)")
+                        help="output folder for report.md, results.md and their PNGs "
+                             "(default: ./report)")
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument("--readme", metavar="README",
+                      help="rewrite the results section of README (between its roska.report "
+                           "markers) in place; figure links relative to README's folder")
+    mode.add_argument("--check", metavar="README",
+                      help="write nothing (the report goes to a temporary folder); exit 1 "
+                           "with a unified diff when README's results section differs from "
+                           "what the records give (give the --out that --readme had: the "
+                           "figure links name it)")
     args = parser.parse_args(argv)
     from roska.report.build import write_report
+    from roska.report.readme import ReadmeError, readme_diff, splice, write_readme
     from roska.report.runs import find_runs
 
+    readme = Path(args.readme or args.check) if (args.readme or args.check) else None
+    if readme is not None:
+        try:
+            splice(readme.read_text(), "", readme.name)  # fail before writing anything
+        except (OSError, ReadmeError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
     runs, skipped = find_runs(args.runs)
-    print(write_report(runs, skipped, args.runs, args.out))
+    if args.check:  # nothing written beside the README: the report goes to a temporary folder
+        with tempfile.TemporaryDirectory() as tmp:
+            md = write_report(runs, skipped, args.runs, tmp, readme, figures_at=args.out)
+            section = (md.parent / "results.md").read_text()
+    else:
+        md = write_report(runs, skipped, args.runs, args.out, readme)
+        section = (md.parent / "results.md").read_text()
+        print(md)
     for note in skipped:
         print(f"skipped {note}", file=sys.stderr)
-    return 0 if runs else 1
+    if not runs:
+        if readme is not None:
+            print(f"no finished runs: {readme} left as it is", file=sys.stderr)
+        return 1
+    if args.readme:
+        changed = write_readme(readme, section)
+        print(f"{readme}: results section {'rewritten' if changed else 'unchanged'}",
+              file=sys.stderr)
+    elif args.check:
+        diff = readme_diff(readme, section)
+        if diff:
+            sys.stdout.writelines(diff)
+            print(f"{readme}: results section differs from the records (rerun with --readme)",
+                  file=sys.stderr)
+            return 1
+        print(f"{readme}: results section matches the records", file=sys.stderr)
+    return 0
 
 
 if __name__ == "__main__":

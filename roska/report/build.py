@@ -11,7 +11,13 @@ from typing import Any
 
 from roska.metrics import hns as hns_score
 from roska.records import BestEntry
-from roska.report.plots import plot_alpha_trials, plot_curves, plot_hns
+from roska.report.plots import (
+    plot_alpha_trials,
+    plot_budget,
+    plot_curves,
+    plot_hns,
+    plot_learning_curves,
+)
 from roska.report.runs import (
     Curve,
     Run,
@@ -19,6 +25,7 @@ from roska.report.runs import (
     find_runs,
     finite,
     group_differences,
+    has_curve,
     label_runs,
     order_methods,
     order_tasks,
@@ -293,9 +300,19 @@ def section_hns(runs: Sequence[Run], groups: Groups, out: Path) -> list[str]:
 
 
 # -- Fig. 5 ----------------------------------------------------------------------------------
+def curve_file(task: str) -> str:
+    """The file name of ``task``'s Fig. 5 figure."""
+    return f"curves_{task}.png"
+
+
+def curve_runs(runs: Sequence[Run]) -> list[Run]:
+    """The runs drawn in Fig. 5: co-evolution runs with ``rounds.json``, baselines with jobs."""
+    return [r for r in runs if has_curve(r)]
+
+
 def section_curves(runs: Sequence[Run], out: Path) -> list[str]:
     """Fig. 5: ``curves_<task>.png`` per task (panels per scale), and a table of the curves."""
-    co = [r for r in runs if r.coevolution and r.rounds]
+    drawn = curve_runs(runs)
     lines = [
         "## Best score vs. training epochs (Fig. 5)",
         "",
@@ -305,27 +322,30 @@ def section_curves(runs: Sequence[Run], out: Path) -> list[str]:
         "in parallel, then the winner's extension). SC-BO/uniform searches keep per-epoch "
         "records only for the best alpha's trial and the post-training, so each other trial "
         "counts its epochs and adds its score (the window mean `s(alpha)`) at its last epoch. "
-        "Failed jobs take their epochs but add no score. One thin line per seed, a thick line for "
-        "the mean over seeds (over the epochs all seeds reached) when there are several; dots "
-        "mark batch ends.",
+        "Failed jobs take their epochs but add no score. Single-policy baselines (sparse, human "
+        "and their budget-matched versions; dashed, no batch ends) show the running maximum of "
+        "their one job's per-epoch task score on the same axes. One thin line per seed, a thick "
+        "line for the mean over seeds (over the epochs all seeds reached) when there are "
+        "several; dots mark batch ends.",
         "",
     ]
-    if not co:
-        return lines + ["No co-evolution runs with `rounds.json`.", ""]
-    curves = {r.label: best_so_far_curve(r) for r in co}
-    for t in order_tasks({r.task for r in co}):
+    if not drawn:
+        return lines + ["No runs with job records (`rounds.json`, `jobs/`).", ""]
+    curves = {r.label: best_so_far_curve(r) for r in drawn}
+    baselines = {r.method for r in drawn if not r.coevolution}
+    for t in order_tasks({r.task for r in drawn}):
         data: dict[str, dict[str, list[tuple[str, Curve]]]] = {}
-        for scale in _scales([r for r in co if r.task == t]):
-            for m in order_methods({r.method for r in co if r.task == t and r.scale == scale}):
+        for scale in _scales([r for r in drawn if r.task == t]):
+            for m in order_methods({r.method for r in drawn if r.task == t and r.scale == scale}):
                 data.setdefault(scale, {})[m] = [
-                    (r.label, curves[r.label]) for r in co
+                    (r.label, curves[r.label]) for r in drawn
                     if (r.task, r.method, r.scale) == (t, m, scale)
                 ]
-        name = f"curves_{t}.png"
-        plot_curves(t, data, out / name)
+        name = curve_file(t)
+        plot_curves(t, data, out / name, baselines=baselines)
         lines += [f"### {t}", "", f"![best score vs epochs, {t}]({name})", ""]
         rows = []
-        for r in co:
+        for r in drawn:
             if r.task != t:
                 continue
             c = curves[r.label]
@@ -336,6 +356,98 @@ def section_curves(runs: Sequence[Run], out: Path) -> list[str]:
             ["run", "method", "scale", "batches", "batch ends (epochs)", "epochs", "best score"],
             rows,
         )
+        lines.append("")
+    return lines
+
+
+# -- matched budgets -------------------------------------------------------------------------
+def budget_file(task: str, scale: str) -> str:
+    """The file name of the matched-budget figure of ``task`` at ``scale``."""
+    return f"budget_{task}_{scale}.png"
+
+
+def budget_figures(runs: Sequence[Run]) -> list[tuple[str, str]]:
+    """``(task, scale)`` of every matched-budget figure (every task and scale with runs)."""
+    return [(t, scale) for scale in _scales(runs)
+            for t in order_tasks({r.task for r in runs if r.scale == scale})]
+
+
+def draw_budget(runs: Sequence[Run], groups: Groups, task: str, scale: str, out: Path) -> str:
+    """Draw the matched-budget figure of ``task`` at ``scale`` into ``out``; its file name."""
+    sub = [r for r in runs if r.scale == scale and r.task == task]
+    points = {
+        m: [{"tts_epochs": r.tts_epochs, "sequential_epochs": r.sequential_epochs,
+             "mts": r.mts, "eval_score": r.eval_score}
+            for r in sorted(groups[(task, m, scale)], key=lambda r: (r.seed, r.label))]
+        for m in order_methods({r.method for r in sub})
+    }
+    name = budget_file(task, scale)
+    plot_budget(f"{task}, scale={scale}: score against training budget", points, out / name,
+                baselines={r.method for r in sub if not r.coevolution})
+    return name
+
+
+def section_budget(runs: Sequence[Run], groups: Groups, out: Path) -> list[str]:
+    """Matched budgets: ``budget_<task>_<scale>.png``, MTS and evaluation against budgets."""
+    lines = [
+        "## Score against training budget (matched baselines)",
+        "",
+        "Per task and scale: each method's MTS (top) and held-out evaluation (bottom) against "
+        "its TTS epochs (left: every epoch the run trained) and the sequential epochs of its "
+        "final policy (right: `sequential_epochs`, the policy's own lineage). One marker per "
+        "method at the mean over seeds with the 95% t-interval of the score; faint points are "
+        "the seeds; squares are single-policy baselines (the budget-matched `*_seq` / `*_tts` "
+        "rows train as long as ROSKA's final policy / ROSKA's whole TTS). An axis spanning more "
+        "than 10x is logarithmic.",
+        "",
+    ]
+    for t, scale in budget_figures(runs):
+        name = draw_budget(runs, groups, t, scale, out)
+        lines += [f"### {t}, scale={scale}", "", f"![score vs budget, {t}, scale={scale}]({name})",
+                  ""]
+    return lines
+
+
+# -- learning curves of single-policy runs ----------------------------------------------------
+#: epochs per point of the learning curves
+LEARNING_WINDOW = 50
+
+
+def learning_points(run: Run) -> list[tuple[int, float]]:
+    """``(epoch, task score)`` of a single-policy run's one job (empty if it has not one)."""
+    if run.coevolution or len(run.jobs) != 1:
+        return []
+    (job,) = run.jobs.values()
+    return [(int(r["epoch"]), float(r["task_score"])) for r in job.records
+            if finite(r.get("task_score")) and r.get("epoch") is not None]
+
+
+def section_learning(runs: Sequence[Run], out: Path) -> list[str]:
+    """Per task: ``learning_<task>.png``, the single-policy runs' mean task score per
+    :data:`LEARNING_WINDOW` epochs (how the study's budgets were chosen), and its table."""
+    single = [(r, learning_points(r)) for r in runs]
+    single = [(r, p) for r, p in single if len(p) >= LEARNING_WINDOW]
+    if not single:
+        return []
+    w = LEARNING_WINDOW
+    lines = [
+        "## Learning curves of single-policy runs",
+        "",
+        f"The mean of the per-epoch task score over each {w} epochs of a baseline's one "
+        "training job (not a running maximum: where the policy is, not its best epoch).",
+        "",
+    ]
+    for t in order_tasks({r.task for r, _ in single}):
+        these = [(r.label, p) for r, p in single if r.task == t]
+        name = f"learning_{t}.png"
+        plot_learning_curves(t, these, out / name, w)
+        lines += [f"### {t}", "", f"![learning curves, {t}]({name})", ""]
+        rows = []
+        for label, points in these:
+            marks = [(points[i + w - 1][0] + 1, sum(s for _, s in points[i:i + w]) / w)
+                     for i in range(0, len(points) - w + 1, w)]
+            rows.append([label, ", ".join(f"{e}: {fmt_num(v)}" for e, v in marks)])
+        lines += md_table(["run", f"epochs: mean task score of the {w} epochs before"], rows)
         lines.append("")
     return lines
 
@@ -534,19 +646,31 @@ def section_videos(runs: Sequence[Run], out: Path) -> list[str]:
 
 
 def write_report(
-    runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[str | Path], out: str | Path
+    runs: Sequence[Run],
+    skipped: Sequence[str],
+    roots: Sequence[str | Path],
+    out: str | Path,
+    readme: str | Path | None = None,
+    figures_at: str | Path | None = None,
 ) -> Path:
-    """Write ``report.md`` and its PNGs into ``out`` for runs already found.
+    """Write ``report.md``, ``results.md`` and their PNGs into ``out`` for runs already found.
 
     Args:
         runs: the runs (labelled, as :func:`~roska.report.runs.find_runs` returns them).
         skipped: notes on what was skipped while searching.
         roots: the paths searched (for the header).
         out: the output folder (created if missing).
+        readme: the README that ``results.md`` is for: its figure links are then relative to
+            the README's folder (``None``: to ``out``).
+        figures_at: where ``results.md``'s figure links point (default ``out``; ``--check``
+            writes into a temporary ``out`` and links to the figures' committed folder).
 
     Returns:
         The path of the markdown file.
     """
+    # local: readme builds on this module's sections
+    from roska.report.readme import link_prefix, results_section
+
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if any(not r.label for r in runs):
@@ -558,28 +682,38 @@ def write_report(
         lines += section_paired(runs, groups)
         lines += section_tts(runs, groups)
         lines += section_hns(runs, groups, out)
+        lines += section_budget(runs, groups, out)
         lines += section_videos(runs, out)
-        if any(r.coevolution for r in runs):
+        if curve_runs(runs):
             lines += section_curves(runs, out)
+        lines += section_learning(runs, out)
+        if any(r.coevolution for r in runs):
             lines += section_alpha(runs, out)
             lines += section_rewards(runs)
     else:
         lines += ["No finished runs found: nothing to report.", ""]
     md = out / "report.md"
     md.write_text("\n".join(lines).rstrip() + "\n")
+    links = link_prefix(Path(figures_at or out), None if readme is None else Path(readme))
+    section = results_section(runs, groups, links)
+    (out / "results.md").write_text("\n".join(section) + "\n")
     return md
 
 
-def build_report(paths: Sequence[str | Path], out: str | Path = "report") -> Path:
-    """Write ``report.md`` and its PNGs into ``out`` from the runs under ``paths``.
+def build_report(
+    paths: Sequence[str | Path], out: str | Path = "report", readme: str | Path | None = None
+) -> Path:
+    """Write ``report.md``, ``results.md`` and their PNGs into ``out`` from the runs under
+    ``paths``.
 
     Args:
         paths: run directories, or folders (e.g. a Hydra multirun sweep) searched recursively
             for directories holding ``summary.json``.
         out: the output folder (created if missing).
+        readme: the README ``results.md`` is for (see :func:`write_report`).
 
     Returns:
         The path of the markdown file.
     """
     runs, skipped = find_runs(paths)
-    return write_report(runs, skipped, paths, out)
+    return write_report(runs, skipped, paths, out, readme)

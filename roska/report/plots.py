@@ -6,25 +6,31 @@ Each function draws one figure and writes it as a PNG; none returns anything or 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from roska.report.runs import Curve, finite
 
-#: Colour of each method in every figure (others cycle through the rest of tab10).
+#: Colour of each method row in every figure (others cycle through :data:`_SPARE_COLORS`).
 _METHOD_COLORS = {
     "roska": "tab:red",
     "eureka": "tab:blue",
     "roska_u": "tab:green",
     "roska_fixed": "tab:orange",
+    "roska_frozen": "tab:purple",
     "human": "tab:gray",
     "sparse": "tab:brown",
+    "sparse_seq": "tab:olive",
+    "human_seq": "tab:cyan",
+    "sparse_tts": "goldenrod",
+    "human_tts": "darkslategray",
 }
-_SPARE_COLORS = ("tab:purple", "tab:pink", "tab:olive", "tab:cyan")
+_SPARE_COLORS = ("tab:pink", "navy", "lime", "teal", "magenta", "salmon", "black", "khaki")
 #: Marker of each kind of alpha trial.
 _TRIAL_MARKERS = {
     "initial": ("o", "initial design"),
@@ -36,11 +42,26 @@ _TRIAL_MARKERS = {
 }
 
 
+def _own_color(method: str, methods: Sequence[str]) -> str | None:
+    """The colour of ``method``'s row when no other name in ``methods`` shares that row."""
+    base = method.split("(")[0]
+    if base not in _METHOD_COLORS:
+        return None
+    if any(m != method and m.split("(")[0] == base for m in methods):
+        return None  # e.g. roska_fixed(alpha=0) and roska_fixed(alpha=1): spare colours
+    return _METHOD_COLORS[base]
+
+
 def method_color(method: str, methods: Sequence[str] = ()) -> str:
-    """The colour of ``method`` (a spare one, by position in ``methods``, for unknown ones)."""
-    if method in _METHOD_COLORS:
-        return _METHOD_COLORS[method]
-    others = [m for m in methods if m not in _METHOD_COLORS]
+    """The colour of ``method`` (by its row, ``roska_fixed(alpha=0.5)`` -> ``roska_fixed``).
+
+    Unknown rows, and rows with several report names in ``methods`` (fixed ratios of
+    different alphas), take a spare colour by their position among those in ``methods``.
+    """
+    own = _own_color(method, methods)
+    if own is not None:
+        return own
+    others = [m for m in methods if _own_color(m, methods) is None]
     i = others.index(method) if method in others else 0
     return _SPARE_COLORS[i % len(_SPARE_COLORS)]
 
@@ -102,16 +123,19 @@ def plot_curves(
     task: str,
     curves: Mapping[str, Mapping[str, Sequence[tuple[str, Curve]]]],
     path: Path,
+    baselines: Collection[str] = (),
 ) -> None:
     """Fig. 5: best-so-far task score against cumulative epochs, per method, one panel per scale.
 
     One thin line per run (seed), its batch ends marked with dots; with several seeds, a thick
-    line for their mean (over the epochs that every seed reached).
+    line for their mean (over the epochs that every seed reached). Single-policy baselines
+    are dashed, without batch ends.
 
     Args:
         task: the task (for the title).
         curves: ``{scale: {method: [(run label, curve), ...]}}``.
         path: the PNG to write.
+        baselines: the methods drawn as single-policy baselines.
     """
     scales = list(curves)
     fig = Figure(figsize=(8.0, 3.8 * max(1, len(scales))), layout="constrained")
@@ -120,14 +144,17 @@ def plot_curves(
         methods = list(curves[scale])
         for m in methods:
             color = method_color(m, methods)
+            ls = "--" if m in baselines else "-"
             runs = curves[scale][m]
             several = len(runs) > 1
             for i, (_label, c) in enumerate(runs):
                 if not c.x:
                     continue
-                ax.step([0.0, *c.x], [c.y[0], *c.y], where="post", color=color,
+                ax.step([0.0, *c.x], [c.y[0], *c.y], where="post", color=color, ls=ls,
                         lw=0.9 if several else 1.8, alpha=0.45 if several else 1.0,
                         label=None if several or i else f"{m} (1 run)")
+                if m in baselines:
+                    continue
                 ends = [(e, c.value_at(e)) for e in c.batch_ends]
                 ends = [(e, v) for e, v in ends if finite(v)]
                 if ends:
@@ -136,16 +163,93 @@ def plot_curves(
             if several:
                 gx, gy = _mean_curve([c for _, c in runs])
                 if gx:
-                    ax.step(gx, gy, where="post", color=color, lw=2.2,
+                    ax.step(gx, gy, where="post", color=color, lw=2.2, ls=ls,
                             label=f"{m} (mean of {len(runs)} runs)")
                 else:
-                    ax.plot([], [], color=color, label=f"{m} ({len(runs)} runs)")
+                    ax.plot([], [], color=color, ls=ls, label=f"{m} ({len(runs)} runs)")
         ax.plot([], [], "o", color="k", ms=4, label="end of a batch")
         ax.set_xlabel("cumulative training epochs")
         ax.set_ylabel("best task score so far")
         ax.set_title(f"{task}: best-so-far score over training, scale={scale}")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="lower right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    _save(fig, path)
+
+
+#: The budget axes of :func:`plot_budget`: (key in a point, axis label).
+BUDGET_AXES = (
+    ("tts_epochs", "TTS epochs (every epoch the run trained)"),
+    ("sequential_epochs", "sequential epochs of the final policy"),
+)
+#: The score axes of :func:`plot_budget`: (key in a point, axis label).
+BUDGET_SCORES = (("mts", "MTS"), ("eval_score", "held-out evaluation"))
+
+
+def plot_budget(
+    title: str,
+    points: Mapping[str, Sequence[Mapping[str, float]]],
+    path: Path,
+    baselines: Collection[str] = (),
+) -> None:
+    """Matched budgets: each method's score against its training budget, one marker per method.
+
+    A 2 x 2 grid: rows MTS and held-out evaluation, columns TTS epochs and the final policy's
+    sequential epochs. Per method, faint points for the seeds and a marker at the mean over
+    seeds (of budget and score) with the score's 95% t-interval as error bar; squares for
+    single-policy baselines, circles for co-evolution rows. An axis whose budgets span more
+    than 10x is logarithmic.
+
+    Args:
+        title: the figure title.
+        points: ``{method: [{"tts_epochs": .., "sequential_epochs": .., "mts": ..,
+            "eval_score": ..}, ...]}``, one mapping per seed (non-finite values are left out).
+        path: the PNG to write.
+        baselines: the methods drawn as single-policy baselines.
+    """
+    from roska.report.tables import mean_ci  # local: tables imports runs, as this module does
+
+    methods = list(points)
+    fig = Figure(figsize=(10.5, 7.2), layout="constrained")
+    axes = fig.subplots(len(BUDGET_SCORES), len(BUDGET_AXES), squeeze=False)
+    for row, (ykey, ylabel) in enumerate(BUDGET_SCORES):
+        for col, (xkey, xlabel) in enumerate(BUDGET_AXES):
+            ax = axes[row][col]
+            xs_all: list[float] = []
+            for m in methods:
+                pts = [(p.get(xkey), p.get(ykey)) for p in points[m]]
+                pts = [(float(x), float(y)) for x, y in pts if finite(x) and finite(y)]
+                if not pts:
+                    continue
+                color = method_color(m, methods)
+                marker = "s" if m in baselines else "o"
+                xs, ys = zip(*pts, strict=True)
+                xs_all += xs
+                ax.plot(xs, ys, marker, ls="none", color=color, alpha=0.3, ms=4)
+                mx = sum(xs) / len(xs)
+                my, half, _ = mean_ci(ys)
+                ax.errorbar([mx], [my], yerr=[half] if finite(half) else None, fmt=marker,
+                            color=color, ms=7, mec="k", capsize=3, label=m)
+            pos = [x for x in xs_all if x > 0]
+            if pos and max(pos) > 10 * min(pos):
+                ax.set_xscale("log")
+                ax.xaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+                ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:,.0f}"))
+                ax.xaxis.set_minor_formatter(NullFormatter())
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+            ax.grid(alpha=0.3)
+            if not xs_all:
+                ax.text(0.5, 0.5, "no finite values", ha="center", va="center",
+                        transform=ax.transAxes)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    for ax in axes.ravel()[1:]:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    if handles:
+        fig.legend(handles, labels, fontsize=7, loc="outside right upper")
+    fig.suptitle(title, fontsize=11)
     _save(fig, path)
 
 
@@ -211,4 +315,34 @@ def plot_alpha_trials(title: str, candidates: Sequence[Mapping[str, Any]], path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, loc="best")
     fig.suptitle(title, fontsize=11)
+    _save(fig, path)
+
+
+def plot_learning_curves(
+    task: str, curves: Sequence[tuple[str, Sequence[tuple[int, float]]]], path: Path,
+    window: int,
+) -> None:
+    """Learning curves of single-policy runs: the mean task score of each ``window`` epochs.
+
+    Args:
+        task: the task (for the title).
+        curves: ``(run label, [(epoch, per-epoch mean task score), ...])`` per run.
+        path: the PNG to write.
+        window: epochs per plotted mean (the curve's x is each window's last epoch).
+    """
+    fig = Figure(figsize=(8.0, 3.8), layout="constrained")
+    ax = fig.subplots()
+    labels = [label for label, _ in curves]
+    for label, points in curves:
+        xs, ys = [], []
+        for i in range(0, len(points) - window + 1, window):
+            chunk = points[i:i + window]
+            xs.append(chunk[-1][0] + 1)
+            ys.append(sum(s for _, s in chunk) / len(chunk))
+        ax.plot(xs, ys, "-o", ms=3, color=method_color(label, labels), label=label)
+    ax.set_xlabel("training epochs")
+    ax.set_ylabel(f"mean task score over {window} epochs")
+    ax.set_title(f"{task}: learning curves")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
     _save(fig, path)

@@ -23,6 +23,9 @@ from roska.records import BatchRecord, JobResult, RecordError, RoundsFile, Summa
 METHOD_ORDER = ("sparse", "human", "sparse_seq", "human_seq", "sparse_tts", "human_tts",
                 "eureka", "roska_u", "roska_fixed", "roska_frozen", "roska_tts056",
                 "roska_tts074", "roska")
+#: Single-policy baselines trained for a budget matched to a co-evolution row's
+#: (``method.epochs: sequential|tts``): compared with ROSKA, paired by seed.
+MATCHED_BASELINES = ("sparse_seq", "human_seq", "sparse_tts", "human_tts")
 #: Column order of the tables (the paper's Table 1 order); other tasks follow, sorted.
 TASK_ORDER = (
     "ant",
@@ -45,6 +48,19 @@ def order_methods(methods: Iterable[str]) -> list[str]:
     """``methods`` in the paper's row order (by the name before a ``(``; unknown ones last)."""
     rank = {m: i for i, m in enumerate(METHOD_ORDER)}
     return sorted(set(methods), key=lambda m: (rank.get(m.split("(")[0], len(rank)), m))
+
+
+def base_method(method: str) -> str:
+    """A report name's method row (``roska_fixed(alpha=0.5)`` -> ``roska_fixed``)."""
+    return method.split("(")[0]
+
+
+def is_matched_baseline(method: str) -> bool:
+    """Whether the report name ``method`` is a budget-matched single-policy baseline."""
+    params = method.partition("(")[2]
+    return base_method(method) in MATCHED_BASELINES or any(
+        p.strip().startswith(("epochs=sequential", "epochs=tts")) for p in params.split(",")
+    )
 
 
 def order_tasks(tasks: Iterable[str]) -> list[str]:
@@ -87,8 +103,19 @@ class Run:
 
     @property
     def method(self) -> str:
-        """str: the method row's report name (``roska_fixed(alpha=0.5)``; else its name)."""
-        return self.summary.label or self.summary.method
+        """str: the method row's report name (``roska_fixed(alpha=0.5)``; else its name).
+
+        A summary without a label (written before labels were recorded) of a fixed-ratio row
+        takes its alpha from the config, so runs of different alphas are separate rows.
+        """
+        if self.summary.label:
+            return self.summary.label
+        method = (self.config or {}).get("method")
+        if isinstance(method, dict) and method.get("search") == "fixed" and finite(
+            method.get("alpha")
+        ):
+            return f"{self.summary.method}(alpha={float(method['alpha']):g})"
+        return self.summary.method
 
     @property
     def scale(self) -> str:
@@ -255,7 +282,9 @@ def label_runs(runs: Sequence[Run]) -> None:
     """Give each run a unique, file-name-safe label ``<task>_<method>_<scale>_s<seed>``."""
     seen: dict[str, int] = {}
     for run in runs:
-        base = f"{run.task}_{run.method}_{run.scale}_s{run.seed}"
+        method = "".join(ch if ch.isalnum() or ch in "-_." else "-" for ch in run.method)
+        method = "-".join(p for p in method.split("-") if p)  # roska_fixed-alpha-0.5
+        base = f"{run.task}_{method}_{run.scale}_s{run.seed}"
         base = "".join(ch if ch.isalnum() or ch in "-_." else "-" for ch in base)
         seen[base] = seen.get(base, 0) + 1
         run.label = base if seen[base] == 1 else f"{base}_{seen[base]}"
@@ -368,9 +397,12 @@ def execution_order(run: Run) -> list[tuple[int, str, JobResult | None]]:
     """``(batch, job key, result or None)`` in the order the run trained them.
 
     Batch by batch; within a batch the candidates by index (they may have run in parallel),
-    then the winner's extension ``bNN_winner`` if there is one.
+    then the winner's extension ``bNN_winner`` if there is one. A baseline without
+    ``rounds.json`` gives its jobs in key order, as batch 0.
     """
     out: list[tuple[int, str, JobResult | None]] = []
+    if not run.rounds and not run.coevolution:
+        return [(0, key, run.jobs[key]) for key in sorted(run.jobs)]
     for entry in sorted(run.rounds, key=lambda e: e.batch):
         b = entry.batch
         for c in sorted(entry.candidates, key=lambda c: c.index):
@@ -382,8 +414,16 @@ def execution_order(run: Run) -> list[tuple[int, str, JobResult | None]]:
     return out
 
 
+def has_curve(run: Run) -> bool:
+    """Whether :func:`best_so_far_curve` has jobs to follow (a co-evolution run's
+    ``rounds.json``, or a baseline's job results)."""
+    return bool(run.rounds) or (not run.coevolution and bool(run.jobs))
+
+
 def best_so_far_curve(run: Run) -> Curve:
     """The run's Fig. 5 curve: running max of every policy's per-epoch score over epochs.
+
+    For a single-policy baseline this is the running max of its one job's per-epoch score.
 
     x counts the epochs of every job in :func:`execution_order`; y is the running maximum of the
     task scores of the ``ok`` jobs' epochs (failed jobs take epochs but add no score, as they add

@@ -1,0 +1,31 @@
+# @package _global_
+# The CPU study (README, "The CPU study"): python -m roska.main -m +study=cpu
+# Needs the sweep extra (pip install -e '.[sweep]'): Hydra's joblib launcher, one job per core x
+# 1 thread (2 jobs on a 2-core machine). Every run has a fixed directory (studies/cpu/<task>_<method>_seed<seed>)
+# that it resumes when the command is run again (resume=auto); a run whose records are already
+# in results/cpu/<same name>/ is skipped; a finished run copies its small records there.
+# A subset: add overrides of the sweep's keys, e.g. task=ant seed=0 method=eureka,roska.
+# On SLURM: add hydra/launcher=submitit_slurm (the cluster extra); candidates on Ray:
+# executor.kind=ray (the ray extra).
+defaults:
+  - override /scale: cpu_${task}
+  - override /hydra/launcher: joblib
+
+resume: auto
+results_dir: results/cpu
+mujoco_threads: 1
+torch_threads: 1
+progress: false
+
+# the joblib launcher's own default n_jobs=-1 runs one job per core (2 on 2 cores); it is not
+# set here so that another launcher (submitit's has no n_jobs) can replace joblib
+hydra:
+  mode: MULTIRUN
+  sweeper:
+    params:
+      seed: 0,1,2
+      task: ant,humanoid
+      method: sparse,human,eureka,roska,roska_frozen,sparse_seq,human_seq,sparse_tts,human_tts
+  sweep:
+    dir: studies/cpu
+    subdir: ${task.name}_${method.name}_seed${seed}

@@ -1,0 +1,7 @@
+- task=ant
+- method=human
+- scale=small
+- scale.epochs_eureka=1200
+- seed=0
+- mujoco_threads=1
+- progress=false

@@ -1,0 +1,4 @@
+- seed=2
+- task=ant
+- method=human
+- +study=cpu

@@ -1,0 +1,4 @@
+- seed=2
+- task=humanoid
+- method=sparse
+- +study=cpu

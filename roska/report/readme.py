@@ -1,0 +1,404 @@
+"""The README's results section: compact tables, paired verdicts and findings from the records.
+
+:func:`results_section` is a pure function of the runs' records (no dates, no absolute paths,
+no timings of the report itself, sorted orders, fixed float formats): the same records give
+byte-identical text, so ``python -m roska.report RUNS --check README.md`` can tell whether the
+README's section still says what the records say. The section sits between the lines
+:data:`BEGIN` and :data:`END` of the README; :func:`splice` puts it there.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from roska.report.build import budget_file, curve_file, curve_runs, hns_table
+from roska.report.runs import (
+    Run,
+    base_method,
+    finite,
+    is_matched_baseline,
+    order_methods,
+    order_tasks,
+)
+from roska.report.tables import (
+    DASH,
+    MIN_SEEDS,
+    fmt_count,
+    fmt_mean_ci,
+    fmt_num,
+    fmt_seconds,
+    md_table,
+    mean_ci,
+    mean_std,
+    paired_differences,
+)
+
+Groups = dict[tuple[str, str, str], list[Run]]
+Score = Callable[[Run], float]
+
+#: The README line after which the generated section starts.
+BEGIN = "<!-- roska.report results: begin -->"
+#: The README line before which the generated section ends.
+END = "<!-- roska.report results: end -->"
+#: Score columns: (heading, what it reads from a run).
+SCORES: tuple[tuple[str, Score], ...] = (
+    ("MTS", lambda r: r.mts),
+    ("held-out evaluation", lambda r: r.eval_score),
+)
+#: Rows ROSKA is compared with first (then every budget-matched baseline present).
+REFERENCES = ("eureka", "roska_frozen")
+#: Names of rows in sentences.
+DISPLAY = {"roska": "ROSKA", "eureka": "Eureka"}
+#: Table 2's rows besides the fixed ratios, with what they search.
+TABLE2_OTHERS = (("roska_u", "roska_u (uniform)"), ("roska", "roska (SC-BO)"))
+#: Table 3's reduced-budget rows (its other rows: eureka and roska).
+TTS_ROWS = ("roska_tts074", "roska_tts056")
+
+
+class ReadmeError(ValueError):
+    """A README without exactly one pair of :data:`BEGIN` / :data:`END` marker lines."""
+
+
+def display(method: str) -> str:
+    """``method``'s name in sentences (``ROSKA``, ``Eureka``; else the report name)."""
+    return DISPLAY.get(method, method)
+
+
+def _by_seed(runs: Sequence[Run]) -> list[Run]:
+    return sorted(runs, key=lambda r: (r.seed, r.label))
+
+
+def _cell(groups: Groups, key: tuple[str, str, str], score: Score) -> str:
+    return fmt_mean_ci(*mean_ci(score(r) for r in _by_seed(groups.get(key, []))))
+
+
+def fmt_diff(mean: float, half: float, n: int) -> str:
+    """A paired difference as ``"+0.12 ± 0.30 (n=3)"`` (signed; :data:`DASH` without pairs)."""
+    if n == 0 or not math.isfinite(mean):
+        return DASH
+    text = fmt_mean_ci(mean + 0.0, half, n)
+    return text if text.startswith("-") or mean == 0 else "+" + text
+
+
+def verdict(mean: float, half: float, n: int, who: str = "ROSKA") -> str:
+    """What a paired difference ``who − other`` says, in words.
+
+    Returns:
+        ``"<who> higher"`` / ``"<who> lower"`` when the 95% interval excludes 0, ``"not
+        distinguishable"`` when it holds 0, ``"one seed, no interval"`` for a single pair,
+        ``"no paired seeds"`` for none.
+    """
+    if n == 0 or not math.isfinite(mean):
+        return "no paired seeds"
+    if n < 2 or not math.isfinite(half):
+        return "one seed, no interval"
+    if mean - half > 0:
+        return f"{who} higher"
+    if mean + half < 0:
+        return f"{who} lower"
+    return "not distinguishable"
+
+
+def paired(
+    groups: Groups, task: str, a: str, b: str, scale: str, score: Score
+) -> tuple[float, float, int]:
+    """``a − b`` on ``score``, paired by seed: mean, 95% t-interval half-width, pairs."""
+    da = {r.seed: score(r) for r in _by_seed(groups.get((task, a, scale), []))}
+    db = {r.seed: score(r) for r in _by_seed(groups.get((task, b, scale), []))}
+    return mean_ci(paired_differences(da, db))
+
+
+def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
+    """The paired comparisons of one task: ROSKA minus Eureka, roska_frozen, each matched
+    baseline (those of ``methods``, in table order)."""
+    if "roska" not in methods:
+        return []
+    refs = [m for m in REFERENCES if m in methods]
+    refs += [m for m in order_methods(methods) if is_matched_baseline(m)]
+    return [("roska", ref) for ref in refs]
+
+
+def _score_table(
+    groups: Groups, rows: Sequence[tuple[str, str]], tasks: Sequence[str], scale: str
+) -> list[str]:
+    """Rows ``(method, shown name)`` by columns ``<task> <score>``, mean ± 95% CI (n)."""
+    headers = ["method"] + [f"{t} {h}" for t in tasks for h, _ in SCORES]
+    body = [
+        [shown] + [_cell(groups, (t, m, scale), score) for t in tasks for _, score in SCORES]
+        for m, shown in rows
+    ]
+    return md_table(headers, body)
+
+
+def _paired_block(
+    groups: Groups, sub: Sequence[Run], scale: str
+) -> tuple[list[str], list[str]]:
+    """The paired-differences table and the findings bullets of one scale."""
+    rows: list[list[str]] = []
+    findings: list[str] = []
+    for t in order_tasks({r.task for r in sub}):
+        methods = order_methods({r.method for r in sub if r.task == t})
+        for a, b in comparisons(methods):
+            cells: list[str] = []
+            words: list[str] = []
+            for heading, score in SCORES:
+                stats = paired(groups, t, a, b, scale, score)
+                diff, word = fmt_diff(*stats), verdict(*stats, who=display(a))
+                cells += [diff, word]
+                words.append(f"{heading} {diff}: {word}" if stats[2] else f"{heading}: {word}")
+            rows.append([t, f"{a} − {b}", *cells])
+            findings.append(f"{t}: {display(a)} − {display(b)} " + "; ".join(words) + ".")
+    if not rows:
+        return [], ["No task has ROSKA runs and runs of Eureka, roska_frozen or a matched "
+                    "baseline at this scale: nothing to compare."]
+    headers = ["task", "difference"]
+    for h, _ in SCORES:
+        headers += [f"{h} (mean ± 95% CI)", f"{h}: verdict"]
+    return md_table(headers, rows), findings
+
+
+def _table2(groups: Groups, sub: Sequence[Run], scale: str) -> list[str]:
+    methods = order_methods({r.method for r in sub})
+    fixed = [m for m in methods if base_method(m) == "roska_fixed"]
+    if not fixed:
+        return []
+    rows = [(m, m) for m in fixed] + [(m, shown) for m, shown in TABLE2_OTHERS if m in methods]
+    return [
+        "#### Table 2: fixed fusion ratios",
+        "",
+        "`roska_fixed` runs grouped by their `method.alpha` (the share of theta_best in the "
+        "fused start), next to the searched ratio; cells as in Table 1.",
+        "",
+        *_score_table(groups, rows, order_tasks({r.task for r in sub}), scale),
+        "",
+    ]
+
+
+def _table3(groups: Groups, sub: Sequence[Run], scale: str) -> list[str]:
+    methods = order_methods({r.method for r in sub})
+    if not any(base_method(m) in TTS_ROWS for m in methods):
+        return []
+    shown = [m for m in methods
+             if m in ("eureka", "roska") or base_method(m) in TTS_ROWS]
+    rows = []
+    for t in order_tasks({r.task for r in sub}):
+        ref = _by_seed(groups.get((t, "eureka", scale), []))
+        eureka, _, n_eu = mean_std(r.tts_epochs for r in ref)
+        for m in shown:
+            g = _by_seed(groups.get((t, m, scale), []))
+            if not g:
+                continue
+            epochs, _, _ = mean_std(r.tts_epochs for r in g)
+            ratio = f"{epochs / eureka:.2f}" if n_eu and eureka > 0 and finite(epochs) else DASH
+            rows.append([t, m, len(g), fmt_count(epochs), ratio,
+                         *(_cell(groups, (t, m, scale), score) for _, score in SCORES)])
+    return [
+        "#### Table 3: TTS against Eureka's",
+        "",
+        "Mean TTS epochs over seeds and their ratio to Eureka's mean for the task; scores as "
+        "in Table 1.",
+        "",
+        *md_table(["task", "method", "n", "TTS epochs", "TTS ratio (Eureka = 1)",
+                   *(h for h, _ in SCORES)], rows),
+        "",
+    ]
+
+
+def _hns(runs: Sequence[Run], groups: Groups, scale: str) -> list[str]:
+    values, why = hns_table(runs, groups)
+    per_task = values.get(scale, {})
+    notes = [w for w in why if f"(scale={scale})" in w]
+    if not per_task:
+        return []
+    tasks = list(per_task)
+    methods = order_methods({m for row in per_task.values() for m in row})
+    rows = [[m] + [fmt_num(per_task[t].get(m), 2) for t in tasks] for m in methods]
+    return [
+        "#### HNS",
+        "",
+        "HNS = (MTS − MTS_sparse) / |MTS_human − MTS_sparse| of the mean MTS over seeds "
+        "(Eq. 11): 0 is the sparse reward's level, ±1 the human reward's.",
+        "",
+        *md_table(["method", *tasks], rows),
+        "",
+        *[f"- {w}" for w in notes],
+        *([""] if notes else []),
+    ]
+
+
+def _hours(runs: Sequence[Run]) -> str:
+    total = sum(float(r.summary.wall_s) for r in _by_seed(runs) if finite(r.summary.wall_s))
+    return f"{total / 3600:.2f} h"
+
+
+def _cost(sub: Sequence[Run]) -> list[str]:
+    lines = ["#### Cost", "",
+             "Wall time per run (`summary.json`'s `wall_s`, the run's own process), by method "
+             "over all tasks:", ""]
+    for m in order_methods({r.method for r in sub}):
+        g = _by_seed([r for r in sub if r.method == m])
+        mean, _, _ = mean_std(r.summary.wall_s for r in g)
+        runs = "1 run" if len(g) == 1 else f"{len(g)} runs"
+        lines.append(f"- {m}: {runs}, {fmt_seconds(mean)} per run on average, "
+                     f"{_hours(g)} in all")
+    lines += [f"- all {len(sub)} runs: {_hours(sub)}", ""]
+    return lines
+
+
+def _figures(runs: Sequence[Run], sub: Sequence[Run], scale: str, links: str) -> list[str]:
+    drawn = {r.task for r in curve_runs(runs) if r.scale == scale}
+    lines = ["#### Figures", "",
+             "Fig. 5: best task score so far against cumulative training epochs (co-evolution "
+             "runs solid, single-policy baselines dashed). Matched budgets: MTS and held-out "
+             "evaluation against TTS epochs and the final policy's sequential epochs (mean over "
+             "seeds ± 95% CI, faint points per seed).", ""]
+    for t in order_tasks({r.task for r in sub}):
+        if t in drawn:
+            lines += [f"![{t}: best score vs epochs (Fig. 5)]({links}{curve_file(t)})", ""]
+        lines += [f"![{t}, scale={scale}: score vs training budget]({links}"
+                  f"{budget_file(t, scale)})", ""]
+    return lines
+
+
+def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> list[str]:
+    """The README's results section, as lines (a pure function of the records).
+
+    Args:
+        runs: the runs, labelled.
+        groups: the runs by ``(task, method, scale)``.
+        links: what every figure link starts with (the folder of the figures relative to the
+            markdown file's, with a trailing ``/``; empty for the same folder).
+
+    Returns:
+        The lines: per scale, its findings, Table 1, the paired differences, Table 2 and 3
+        where such runs exist, HNS where human and sparse runs exist, the cost per method and
+        the figures.
+    """
+    if not runs:
+        return ["No finished runs: no results."]
+    lines = [
+        f"Generated by `python -m roska.report` from the records of {len(runs)} finished "
+        f"runs ({_hours(runs)} of wall time in all); do not edit between the markers: "
+        "`--readme README.md` rewrites this section and `--check README.md` compares it with "
+        "the records. **MTS** is the highest per-epoch mean task score of the final policy's "
+        "training (in-sample); **held-out evaluation** is the final policy's mean fitness on "
+        "episodes no training job saw. Cells are the mean over seeds ± the half-width of its "
+        f"95% t-interval (n seeds; n < {MIN_SEEDS} marked anecdotal). Paired differences pair "
+        "runs by seed (only seeds both ran); a verdict other than *not distinguishable* means "
+        "the interval excludes 0.",
+        "",
+    ]
+    for scale in sorted({r.scale for r in runs}):
+        sub = _by_seed([r for r in runs if r.scale == scale])
+        tasks = order_tasks({r.task for r in sub})
+        methods = order_methods({r.method for r in sub})
+        seeds = ", ".join(str(s) for s in sorted({r.seed for r in sub}))
+        table, findings = _paired_block(groups, sub, scale)
+        lines += [
+            f"### scale={scale}",
+            "",
+            f"{len(sub)} runs: tasks {', '.join(tasks)}; {len(methods)} methods; seeds {seeds}.",
+            "",
+            "#### Findings",
+            "",
+            *[f"- {f}" for f in findings],
+            "",
+            "#### Table 1: MTS and held-out evaluation",
+            "",
+            *_score_table(groups, [(m, m) for m in methods], tasks, scale),
+            "",
+        ]
+        if table:
+            lines += [
+                "#### Paired differences",
+                "",
+                "ROSKA minus Eureka, minus its control without reward revisions "
+                "(`roska_frozen`: where the gain comes from) and minus each budget-matched "
+                "baseline, per task.",
+                "",
+                *table,
+                "",
+            ]
+        lines += _table2(groups, sub, scale)
+        lines += _table3(groups, sub, scale)
+        lines += _hns(runs, groups, scale)
+        lines += _cost(sub)
+        lines += _figures(runs, sub, scale, links)
+    while lines and not lines[-1]:
+        lines.pop()
+    return lines
+
+
+def link_prefix(figures: Path, readme: Path | None) -> str:
+    """How the section's figure links start: ``figures`` relative to ``readme``'s folder.
+
+    Args:
+        figures: the folder the figures are written to.
+        readme: the README the section goes into; ``None``: the section sits next to the
+            figures (``results.md`` in the output folder), and links are bare file names.
+    """
+    if readme is None:
+        return ""
+    rel = os.path.relpath(Path(figures).resolve(), Path(readme).resolve().parent)
+    rel = Path(rel).as_posix()
+    return "" if rel == "." else rel.rstrip("/") + "/"
+
+
+def splice(text: str, section: str, name: str = "README.md") -> str:
+    """``text`` with the lines between its :data:`BEGIN` and :data:`END` lines replaced.
+
+    Args:
+        text: the README's text.
+        section: the new section (ends with a newline, or is empty).
+        name: the README's name in the error.
+
+    Raises:
+        ReadmeError: unless ``text`` has exactly one :data:`BEGIN` line and, after it, exactly
+            one :data:`END` line.
+    """
+    lines = text.splitlines(keepends=True)
+    begins = [i for i, line in enumerate(lines) if line.strip() == BEGIN]
+    ends = [i for i, line in enumerate(lines) if line.strip() == END]
+    if len(begins) != 1 or len(ends) != 1 or ends[0] < begins[0]:
+        raise ReadmeError(
+            f"{name}: needs one line `{BEGIN}` and, below it, one line `{END}` around the "
+            f"results section (found {len(begins)} and {len(ends)})"
+        )
+    head = "".join(lines[: begins[0] + 1])
+    if not head.endswith("\n"):
+        head += "\n"
+    return head + section + "".join(lines[ends[0]:])
+
+
+def readme_diff(readme: Path, section: str) -> list[str]:
+    """The unified diff from ``readme`` to ``readme`` with ``section`` spliced in (empty if
+    they are equal).
+
+    Raises:
+        ReadmeError: ``readme`` has no markers (see :func:`splice`).
+    """
+    old = readme.read_text()
+    new = splice(old, section, readme.name)
+    if new == old:
+        return []
+    return list(difflib.unified_diff(
+        old.splitlines(keepends=True), new.splitlines(keepends=True),
+        fromfile=f"{readme.name} (as it is)", tofile=f"{readme.name} (from the records)",
+    ))
+
+
+def write_readme(readme: Path, section: str) -> bool:
+    """Rewrite ``readme``'s section in place; whether its text changed.
+
+    Raises:
+        ReadmeError: ``readme`` has no markers (see :func:`splice`); nothing is written.
+    """
+    old = readme.read_text()
+    new = splice(old, section, readme.name)
+    if new != old:
+        readme.write_text(new)
+    return new != old

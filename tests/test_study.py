@@ -1,0 +1,205 @@
+"""The CPU study (``+study=cpu``): its grid and budgets, publishing, skipping and resuming."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from roska.config import ConfigError, to_dataclass
+from roska.main import run
+from roska.metrics import planned_tts
+from roska.publish import EPOCH_KEYS, publish, published_summary
+from roska.records import RecordError, Summary
+from roska.rundir import RunDirError
+
+ROOT = Path(__file__).resolve().parents[1]
+METHODS = ["sparse", "human", "eureka", "roska", "roska_frozen", "sparse_seq", "human_seq",
+           "sparse_tts", "human_tts"]
+
+
+def _compose(*overrides, hydra=False):
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose(config_name="config", overrides=["+study=cpu", *overrides],
+                       return_hydra_config=hydra)
+
+
+def _study(*overrides, cwd, timeout=600):
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
+    return subprocess.run(
+        [sys.executable, "-m", "roska.main", "+study=cpu", *overrides],
+        cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout,
+    )
+
+
+def test_the_study_grid_is_two_tasks_by_nine_methods_by_three_seeds_on_joblib():
+    cfg = _compose(hydra=True)
+    params = cfg.hydra.sweeper.params
+    assert params.task.split(",") == ["ant", "humanoid"]
+    assert params.method.split(",") == METHODS
+    assert params.seed.split(",") == ["0", "1", "2"]
+    assert cfg.hydra.mode.name == "MULTIRUN"
+    # one job per core: joblib's n_jobs=-1 (2 jobs of 1 thread on the 2-core machine)
+    assert cfg.hydra.launcher.n_jobs == -1 and "joblib" in cfg.hydra.launcher._target_.lower()
+    assert (cfg.mujoco_threads, cfg.torch_threads, cfg.resume) == (1, 1, "auto")
+    assert cfg.results_dir == "results/cpu"
+    # every method row of the grid exists and validates with the study's scale
+    for m in METHODS:
+        to_dataclass(_compose(f"method={m}", "task=humanoid"))
+
+
+@pytest.mark.parametrize("task, t_eureka", [("ant", 300), ("humanoid", 150)])
+def test_each_task_gets_its_budget_with_the_papers_ratios_between_phases(task, t_eureka):
+    cfg = to_dataclass(_compose(f"task={task}"))
+    s = cfg.scale
+    assert (s.name, s.epochs_eureka, s.rounds, s.samples) == ("cpu", t_eureka, 5, 6)
+    # the paper's T_eureka 3000 : T_init 500 : T_best 2500 : T_BO 200 : T_post 300 : T_U 500
+    assert [s.epochs_init, s.epochs_best, s.epochs_bo, s.epochs_post, s.epochs_uniform] == [
+        t_eureka * r // 3000 for r in (500, 2500, 200, 300, 500)]
+    paper = to_dataclass(_compose(f"task={task}", "scale=paper"))
+    for row in ("eureka", "roska", "roska_tts056"):
+        ours = to_dataclass(_compose(f"task={task}", f"method={row}"))
+        theirs = to_dataclass(_compose(f"task={task}", f"method={row}", "scale=paper"))
+        assert planned_tts(ours.method, ours.scale) * 3000 == (
+            planned_tts(theirs.method, paper.scale) * t_eureka)
+
+
+def _smoke_run(tmp_path, run_dir, method="human"):
+    """A finished smoke run in ``run_dir``."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        dcfg = compose(config_name="config", overrides=[
+            "task=ant", f"method={method}", "scale=smoke", "eval.episodes=2", "progress=false",
+            "executor.kind=inprocess"])
+    cfg = to_dataclass(dcfg)
+    return cfg, run(cfg, run_dir)
+
+
+def test_publish_copies_the_small_records_and_trims_the_epoch_records(tmp_path):
+    run_dir = tmp_path / "runs" / "ant_human_seed0"
+    cfg, summary = _smoke_run(tmp_path, run_dir)
+    assert list(run_dir.rglob("*.pt")), "the run wrote checkpoints"
+    dest = publish(run_dir, tmp_path / "results" / run_dir.name)
+    names = {p.relative_to(dest).as_posix() for p in dest.rglob("*") if p.is_file()}
+    assert {"config.yaml", "summary.json", "rounds.json", "best/best.json",
+            "best/eval.json", "jobs/b00_human/result.json"} <= names
+    assert "candidates.json" not in names  # rounds.json holds the same candidates
+    assert not [n for n in names if n.endswith((".pt", ".ts", ".csv", ".log"))], names
+    result = json.loads((dest / "jobs/b00_human/result.json").read_text())
+    full = json.loads((run_dir / "jobs/b00_human/result.json").read_text())
+    assert len(result["records"]) == len(full["records"]) == 4  # smoke: T_eureka = 4
+    assert all(set(r) == set(EPOCH_KEYS) for r in result["records"])
+    assert [r["task_score"] for r in result["records"]] == [
+        r["task_score"] for r in full["records"]]
+    assert Summary.load(dest / "summary.json").mts == summary.mts
+    # the published run is recognised as this config's, and another config's is refused
+    assert published_summary(dest, cfg).mts == summary.mts
+    other = to_dataclass(OmegaConf.merge(OmegaConf.structured(cfg), {"seed": 5}))
+    with pytest.raises(RunDirError, match=r"seed \(0 -> 5\)"):
+        published_summary(dest, other)
+    # publishing again replaces the folder whole, leaving nothing beside it
+    (dest / "stray.txt").write_text("x")
+    publish(run_dir, dest)
+    assert not (dest / "stray.txt").exists()
+    assert sorted(p.name for p in dest.parent.iterdir()) == [run_dir.name]
+    (dest / "summary.json").write_text("{not json")
+    with pytest.raises(RecordError, match="delete"):
+        published_summary(dest, cfg)
+
+
+def test_an_unfinished_run_is_not_published(tmp_path):
+    (tmp_path / "run").mkdir()
+    with pytest.raises(RecordError, match="no finished run"):
+        publish(tmp_path / "run", tmp_path / "out")
+
+
+def test_the_study_command_publishes_skips_what_is_present_and_resumes(tmp_path):
+    """One sweep of two smoke runs, then the same command again."""
+    common = ["scale=smoke", "task=ant", "method=sparse,human_seq", "seed=0",
+              "eval.episodes=2", f"hydra.sweep.dir={tmp_path / 'runs'}",
+              f"results_dir={tmp_path / 'results'}"]
+    p = _study(*common, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr[-3000:]
+    results = tmp_path / "results"
+    assert sorted(d.name for d in results.iterdir()) == ["ant_human_seq_seed0", "ant_sparse_seed0"]
+    s = Summary.load(results / "ant_human_seq_seed0" / "summary.json")
+    assert s.tts_epochs == 8  # human_seq at scale=smoke: ROSKA's sequential epochs 2+2+1+1+2
+    mts = {d.name: Summary.load(d / "summary.json").mts for d in results.iterdir()}
+
+    # the same command again: one run's records are present (skipped, its directory untouched);
+    # the other's were removed from results/ and its run was interrupted before its summary
+    # (continued in its own directory and published again, same MTS)
+    kept = tmp_path / "runs" / "ant_human_seq_seed0" / "summary.json"
+    stamp = kept.stat().st_mtime_ns
+    shutil.rmtree(results / "ant_sparse_seed0")
+    (tmp_path / "runs" / "ant_sparse_seed0" / "summary.json").unlink()
+    p = _study(*common, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = p.stdout + p.stderr
+    assert out.count("holds this run's finished records: skipped") == 1, out[-2000:]
+    assert kept.stat().st_mtime_ns == stamp
+    assert {d.name: Summary.load(d / "summary.json").mts for d in results.iterdir()} == mts
+
+
+def test_a_run_directory_of_another_config_is_refused_by_resume_auto(tmp_path):
+    run_dir = tmp_path / "run"
+    cfg, _ = _smoke_run(tmp_path, run_dir)
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        other = to_dataclass(compose(config_name="config", overrides=[
+            "task=ant", "method=human", "scale=smoke", "seed=3"]))
+    from roska.rundir import holds_run_of
+
+    assert holds_run_of(run_dir, cfg) is True
+    assert holds_run_of(tmp_path / "empty", cfg) is False
+    with pytest.raises(RunDirError, match=r"seed \(0 -> 3\)"):
+        holds_run_of(run_dir, other)
+
+
+def test_one_failing_job_of_a_joblib_sweep_leaves_the_others_running(tmp_path):
+    p = subprocess.run(
+        [sys.executable, "-m", "roska.main", "-m", "hydra/launcher=joblib",
+         "hydra.launcher.n_jobs=2", "task=ant", "method=sparse", "scale=smoke", "seed=-1,0",
+         "eval.episodes=0", "progress=false", f"hydra.sweep.dir={tmp_path}"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+        env={k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")},
+    )
+    assert p.returncode != 0
+    assert "seed: must be in [0, 2**31), got -1" in p.stderr
+    done = list(tmp_path.glob("*seed0*/summary.json"))
+    assert len(done) == 1 and Summary.load(done[0]).status == "finished"
+
+
+def test_resume_must_not_be_empty():
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        dcfg = compose(config_name="config", overrides=["resume=''"])
+    with pytest.raises(ConfigError, match="resume"):
+        to_dataclass(dcfg)
+
+
+def test_the_study_yaml_names_only_rows_and_scales_that_exist():
+    study = yaml.safe_load((ROOT / "conf/study/cpu.yaml").read_text())
+    for task in study["hydra"]["sweeper"]["params"]["task"].split(","):
+        assert (ROOT / "conf/scale" / f"cpu_{task}.yaml").exists()
+        assert (ROOT / "conf/ppo" / f"{task}.yaml").exists()
+
+
+def test_the_study_runs_on_another_launcher_by_naming_it():
+    cfg = _compose("hydra/launcher=submitit_local", hydra=True)
+    assert "submitit" in cfg.hydra.launcher._target_.lower()
+    assert cfg.hydra.sweeper.params.method.split(",") == METHODS
+
+
+def test_the_readmes_results_section_says_what_results_cpu_holds():
+    """The committed records and the README's generated section agree (regenerate with
+    ``python -m roska.report results/cpu --out results/cpu/figures --readme README.md``)."""
+    p = subprocess.run(
+        [sys.executable, "-m", "roska.report", "results/cpu", "--out", "results/cpu/figures",
+         "--check", "README.md"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )
+    assert p.returncode == 0, (p.stdout + p.stderr)[-4000:]
