@@ -104,6 +104,8 @@ def _job(tmp_path, key):
                     out_dir=str(tmp_path / key))
 
 
+@pytest.mark.slow  # 19 s in one run, 507 s and a stall of more than 5 min in two others: Ray
+# sometimes waits long before it starts a worker after one died (not understood yet)
 def test_ray_jobs_keep_the_runs_threads_and_a_dead_worker_fails_its_job_alone(tmp_path,
                                                                               ray_address):
     ex = make_executor("ray", threads=3)  # Ray is running: this executor neither starts it...
