@@ -40,7 +40,7 @@ RECORDS = (
 #: files under ``rounds/`` copied as they are: reward code, its checks, the designer's replies
 ROUND_PATTERNS = ("*.py", "*.check.json", "replies.json", "gave_up.json")
 #: the keys each per-epoch record of a job's ``result.json`` keeps
-EPOCH_KEYS = ("epoch", "task_score", "reward", "wall_s")
+EPOCH_KEYS = ("epoch", "task_score", "reward", "wall_s", "unstable")
 
 
 def _trimmed_result(src: Path, dst: Path) -> None:

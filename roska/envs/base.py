@@ -169,7 +169,9 @@ class StepOutput:
         truncated: ``[N]`` bool, the time limit was reached.
         human_reward: ``[N]`` the human-designed reward.
         human_terms: ``{name: [N]}`` its terms.
-        unstable: ``[N]`` bool, the simulation diverged (also counted as terminated).
+        unstable: ``[N]`` bool, the simulation diverged (a MuJoCo warning, a non-finite
+            position or a velocity above :attr:`BatchedTask.max_qvel`): the copy was reset
+            before anything read it, its scores and reward are 0, and it counts as terminated.
         step_score: ``[N]`` the per-step score of this step's state (:meth:`_task_score`):
             the same as ``task_score`` for tasks scored per step; for tasks scored per episode,
             the per-step signal (drawer open, goals reached so far) the sparse baseline
@@ -215,6 +217,13 @@ class BatchedTask:
     #: the reward-input field table, for tasks that declare theirs as data (:class:`Field`);
     #: :meth:`_init_fields` derives the spec and allocates the buffers from it
     fields: ClassVar[tuple[Field, ...]] = ()
+    #: a copy any of whose velocities (``|qvel|``, rad/s or m/s) exceeds this after a step has
+    #: diverged, whether or not MuJoCo warned: MuJoCo flags only accelerations above 1e10, and
+    #: in between a copy can fly off at thousands of m/s, its one-step "progress" swamping an
+    #: epoch's mean task score (seen on ant: -1e6 m/s in one step). The fastest DOF measured on
+    #: any of the six tasks under bang-bang random actions or a trained policy with noise is
+    #: 82 rad/s (humanoid); 400 leaves a factor of ~5.
+    max_qvel: ClassVar[float] = 400.0
     #: attribute names of :attr:`reward_state` and their layouts (filled per instance)
     reward_state_spec: dict[str, FieldSpec]
 
@@ -381,8 +390,10 @@ class BatchedTask:
         self.batch.step(nstep=self.frame_skip)
         self.progress_buf += 1
         warn = self._bad_warning_count()
+        # NaN compares False, so a non-finite velocity fails the bound too
         unstable_np = (warn > self._warn_count) | ~(
-            np.isfinite(self._qpos).all(axis=1) & np.isfinite(self._qvel).all(axis=1)
+            np.isfinite(self._qpos).all(axis=1)
+            & (np.abs(self._qvel) <= self.max_qvel).all(axis=1)
         )
         self._warn_count = warn
         unstable = torch.from_numpy(unstable_np)

@@ -2,7 +2,7 @@
 
 Data path (each hop a TensorDict key)::
 
-    BatchedTask --TaskEnv--> "observation", "task_score", "step_score", done flags
+    BatchedTask --TaskEnv--> "observation", "task_score", "step_score", "unstable", done flags
       --StepCounter--> "step_count"
       --RewardTransform--> "reward", "reward_terms" [N, K] (from copies of the task's
                                                             reward-input state)
@@ -41,6 +41,7 @@ class TaskEnv(EnvBase):
             observation=Unbounded(shape=(n, task.observation_dim), dtype=torch.float32),
             task_score=Unbounded(shape=(n, 1), dtype=torch.float32),
             step_score=Unbounded(shape=(n, 1), dtype=torch.float32),
+            unstable=Categorical(2, shape=(n, 1), dtype=torch.bool),
             shape=(n,),
         )
         self.action_spec = Bounded(-1.0, 1.0, shape=(n, task.action_dim), dtype=torch.float32)
@@ -63,6 +64,7 @@ class TaskEnv(EnvBase):
             observation=obs,
             task_score=torch.zeros(*n, 1),
             step_score=torch.zeros(*n, 1),
+            unstable=false.clone(),
             done=false,
             terminated=false.clone(),
             truncated=false.clone(),
@@ -78,6 +80,7 @@ class TaskEnv(EnvBase):
             observation=out.observation,
             task_score=score,
             step_score=out.step_score.unsqueeze(-1),
+            unstable=out.unstable.unsqueeze(-1),
             reward=score.clone(),
             done=term | trunc,
             terminated=term,

@@ -56,6 +56,8 @@ class EpochRecord:
             ``value_clip_fraction``.
         lr: learning rate used in the update.
         collect_s, update_s, wall_s: seconds spent collecting, updating, in all.
+        unstable: copy-steps of the epoch whose simulation diverged (each reset, scored 0:
+            :attr:`~roska.envs.base.StepOutput.unstable`).
     """
 
     epoch: int
@@ -69,6 +71,7 @@ class EpochRecord:
     collect_s: float
     update_s: float
     wall_s: float
+    unstable: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -82,6 +85,7 @@ class EpochRecord:
             "lr": self.lr,
             "collect_s": self.collect_s,
             "update_s": self.update_s,
+            "unstable": float(self.unstable),
         }
         out.update({f"terms/{k}": v for k, v in self.terms.items()})
         out.update({f"losses/{k}": v for k, v in self.losses.items()})
@@ -572,6 +576,7 @@ class PPOTrainer:
             collect_s=tc,
             update_s=tu,
             wall_s=tc + tu,
+            unstable=int(nxt.get("unstable").sum()),
         )
 
     # -- evaluation --------------------------------------------------------------------------

@@ -254,6 +254,30 @@ def test_unstable_copy_is_reset_and_flagged():
     assert torch.isfinite(out.observation).all() and torch.isfinite(out.human_reward).all()
 
 
+@pytest.mark.parametrize("name", ["ant", "humanoid"])
+def test_a_copy_flying_off_below_mujocos_warning_is_unstable(name):
+    # MuJoCo warns only above 1e10; a copy at 2 000 m/s used to score its flight as progress
+    t = make_task(name, num_envs=2, seed=0)
+    lone = make_task(name, num_envs=2, seed=0)
+    assert t.max_qvel == 400.0
+    t._qvel[0, 0] = -2000.0  # the root flies away from the target (+x) at 2 km/s
+    out = t.step(torch.zeros(2, t.action_dim))
+    ref = lone.step(torch.zeros(2, t.action_dim))
+    assert out.unstable.tolist() == [True, False] and out.terminated[0]
+    assert out.task_score[0] == 0.0 and out.step_score[0] == 0.0
+    assert np.abs(t._qvel[0]).max() < 10.0  # reset before anything read it
+    assert out.task_score[1] == ref.task_score[1] and not ref.unstable.any()
+
+
+def test_max_qvel_is_the_bound_and_a_task_may_set_its_own():
+    t = make_task("ant", num_envs=2, seed=0)
+    t._qvel[0, 6] = 0.9 * t.max_qvel  # fast, within the bound: the step goes on
+    assert not t.step(torch.zeros(2, 8)).unstable.any()
+    t.max_qvel = 1e-3  # every moving copy now counts as diverged
+    t._qvel[:, 6] = 1.0
+    assert t.step(torch.zeros(2, 8)).unstable.all()
+
+
 def test_bad_actions_shape():
     t = make_task("ant", num_envs=2)
     with pytest.raises(ValueError, match="actions must have shape"):

@@ -31,6 +31,14 @@ def test_records():
     assert r.to_dict()["terms"] == r.terms
 
 
+def test_records_count_the_copy_steps_whose_simulation_diverged():
+    tr = _trainer()
+    assert [r.unstable for r in tr.learn(2)] == [0, 0]
+    tr.task.max_qvel = 1e-6  # any motion counts as a divergence
+    recs = tr.learn(1)
+    assert 0 < recs[0].unstable <= 32 and recs[0].scalars()["unstable"] == recs[0].unstable
+
+
 def test_determinism_under_seed():
     a = [r.task_score for r in _trainer(seed=3).learn(3)]
     b = [r.task_score for r in _trainer(seed=3).learn(3)]
