@@ -531,6 +531,27 @@ def test_results_section_numbers_tables_and_figures(cpu, tmp_path):
     assert str(tmp_path) not in res and "202" not in res
 
 
+def test_diverged_copy_steps_are_summed_per_run_and_in_the_readme(tmp_path):
+    from roska.report.readme import results_section
+    from roska.report.tables import group_runs
+
+    cpu = tmp_path / "cpu"
+    _cpu_run(cpu, "sparse", 0, 1.0)  # made before epochs counted divergences
+    for seed, counts in ((1, [0, 0, 0, 0]), (2, [0, 3, 0, 2])):
+        d = _cpu_run(cpu, "sparse", seed, 1.0, tts=4)
+        path = d / "jobs" / "b00_sparse" / "result.json"
+        job = JobResult.load(path)
+        for rec, c in zip(job.records, counts, strict=True):
+            rec["unstable"] = c
+        job.save(path)
+    runs, _ = find_runs([cpu])
+    by_seed = {r.seed: r for r in runs}
+    assert [by_seed[s].unstable_steps for s in (0, 1, 2)] == [None, 0, 5]
+    res = "\n".join(results_section(runs, group_runs(runs)))
+    assert ("(reset and scored 0): 5 copy-steps in the recorded epochs of the 2 runs that count "
+            "them; most in one run: 5 (ant / sparse / seed 2).") in res
+
+
 def test_baseline_curve_is_the_running_max_of_its_job(tmp_path):
     d = _cpu_run(tmp_path, "sparse_tts", 0, 1.0, tts=4)
     job = json.loads((d / "jobs" / "b00_sparse_tts" / "result.json").read_text())

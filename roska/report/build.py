@@ -81,11 +81,12 @@ def section_runs(runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[st
         rows.append([
             r.label, f"`{r.path}`", r.task, r.method, r.scale, r.seed, fmt_num(r.mts),
             fmt_count(r.tts_epochs), fmt_seconds(r.summary.wall_s),
+            DASH if r.unstable_steps is None else fmt_count(r.unstable_steps),
             llm.calls if asked else DASH, tokens, cost,
         ])
     lines += md_table(
         ["run", "path", "task", "method", "scale", "seed", "MTS", "TTS epochs", "wall time",
-         "LLM calls", "LLM tokens (prompt + completion)", "LLM cost"],
+         "diverged copy-steps", "LLM calls", "LLM tokens (prompt + completion)", "LLM cost"],
         rows,
     )
     if skipped:

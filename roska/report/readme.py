@@ -246,7 +246,22 @@ def _cost(sub: Sequence[Run]) -> list[str]:
         lines.append(f"- {m}: {runs}, {fmt_seconds(mean)} per run on average, "
                      f"{_hours(g)} in all")
     lines += [f"- all {len(sub)} runs: {_hours(sub)}", ""]
-    return lines
+    return lines + _diverged(sub)
+
+
+def _diverged(sub: Sequence[Run]) -> list[str]:
+    counted = [r for r in sub if r.unstable_steps is not None]
+    if not counted:
+        return []
+    total = sum(r.unstable_steps or 0 for r in counted)
+    worst = max(counted, key=lambda r: (r.unstable_steps or 0, r.task, r.method, r.seed))
+    line = (f"Copies whose velocity left the task's `max_qvel` or that MuJoCo flagged "
+            f"(reset and scored 0): {fmt_count(total)} copy-steps in the "
+            f"recorded epochs of the {len(counted)} runs that count them")
+    if worst.unstable_steps:
+        line += (f"; most in one run: {fmt_count(worst.unstable_steps)} "
+                 f"({worst.task} / {worst.method} / seed {worst.seed})")
+    return ["#### Diverged simulations", "", line + ".", ""]
 
 
 def _figures(runs: Sequence[Run], sub: Sequence[Run], scale: str, links: str) -> list[str]:

@@ -158,6 +158,14 @@ class Run:
         """float: total training frames."""
         return float(self.summary.tts_frames)
 
+    @property
+    def unstable_steps(self) -> int | None:
+        """int | None: copy-steps whose simulation diverged (reset, scored 0) in the epochs
+        its job records keep (a search job keeps its best trial's); ``None`` for runs made
+        before epochs recorded them."""
+        counts = [r["unstable"] for j in self.jobs.values() for r in j.records if "unstable" in r]
+        return int(sum(counts)) if counts else None
+
     def resolve(self, path: str | None) -> Path | None:
         """Where a path recorded by the run is now.
 
