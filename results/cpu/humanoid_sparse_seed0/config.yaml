@@ -115,7 +115,7 @@ eval:
   retrain_seeds: 0
 seed: 0
 resume: null
-results_dir: results/cpu
+results_dir: /tmp/newres
 logger: csv
 progress: false
 mujoco_threads: 1

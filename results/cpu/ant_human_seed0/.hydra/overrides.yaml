@@ -2,3 +2,4 @@
 - task=ant
 - method=human
 - +study=cpu
+- results_dir=/tmp/newres

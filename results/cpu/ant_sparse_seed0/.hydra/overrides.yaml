@@ -2,3 +2,4 @@
 - task=ant
 - method=sparse
 - +study=cpu
+- results_dir=/tmp/newres

@@ -2,3 +2,4 @@
 - task=humanoid
 - method=human
 - +study=cpu
+- results_dir=/tmp/newres

@@ -2,3 +2,4 @@
 - task=humanoid
 - method=sparse
 - +study=cpu
+- results_dir=/tmp/newres

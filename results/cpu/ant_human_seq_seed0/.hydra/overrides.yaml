@@ -1,4 +1,0 @@
-- seed=0
-- task=ant
-- method=human_seq
-- +study=cpu

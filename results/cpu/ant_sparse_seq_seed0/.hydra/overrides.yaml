@@ -1,4 +1,0 @@
-- seed=0
-- task=ant
-- method=sparse_seq
-- +study=cpu

@@ -1,4 +1,0 @@
-- seed=0
-- task=humanoid
-- method=eureka
-- +study=cpu

@@ -1,4 +1,0 @@
-- seed=0
-- task=humanoid
-- method=sparse_seq
-- +study=cpu

@@ -1,4 +1,0 @@
-- seed=1
-- task=humanoid
-- method=sparse_seq
-- +study=cpu
