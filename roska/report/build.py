@@ -78,10 +78,11 @@ def section_runs(runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[st
             if asked else DASH
         )
         cost = f"${llm.cost_usd:.4f}" if asked and finite(llm.cost_usd) else DASH
+        diverged = r.unstable_steps
         rows.append([
             r.label, f"`{r.path}`", r.task, r.method, r.scale, r.seed, fmt_num(r.mts),
             fmt_count(r.tts_epochs), fmt_seconds(r.summary.wall_s),
-            DASH if r.unstable_steps is None else fmt_count(r.unstable_steps),
+            DASH if diverged is None else fmt_count(diverged),
             llm.calls if asked else DASH, tokens, cost,
         ])
     lines += md_table(

@@ -246,20 +246,20 @@ def _cost(sub: Sequence[Run]) -> list[str]:
         lines.append(f"- {m}: {runs}, {fmt_seconds(mean)} per run on average, "
                      f"{_hours(g)} in all")
     lines += [f"- all {len(sub)} runs: {_hours(sub)}", ""]
-    return lines + _diverged(sub)
+    return lines
 
 
 def _diverged(sub: Sequence[Run]) -> list[str]:
-    counted = [r for r in sub if r.unstable_steps is not None]
+    counted = [(n, r) for r in sub if (n := r.unstable_steps) is not None]
     if not counted:
         return []
-    total = sum(r.unstable_steps or 0 for r in counted)
-    worst = max(counted, key=lambda r: (r.unstable_steps or 0, r.task, r.method, r.seed))
+    total = sum(n for n, _ in counted)
+    most, worst = max(counted, key=lambda x: (x[0], x[1].task, x[1].method, x[1].seed))
     line = (f"Copies whose velocity left the task's `max_qvel` or that MuJoCo flagged "
             f"(reset and scored 0): {fmt_count(total)} copy-steps in the "
             f"recorded epochs of the {len(counted)} runs that count them")
-    if worst.unstable_steps:
-        line += (f"; most in one run: {fmt_count(worst.unstable_steps)} "
+    if most:
+        line += (f"; most in one run: {fmt_count(most)} "
                  f"({worst.task} / {worst.method} / seed {worst.seed})")
     return ["#### Diverged simulations", "", line + ".", ""]
 
@@ -342,6 +342,7 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
         lines += _table3(groups, sub, scale)
         lines += _hns(runs, groups, scale)
         lines += _cost(sub)
+        lines += _diverged(sub)
         lines += _figures(runs, sub, scale, links)
     while lines and not lines[-1]:
         lines.pop()
