@@ -6,6 +6,7 @@ Everything a run writes about itself goes through this module, and everything th
     <run>/config.yaml                      the resolved config (Hydra's YAML)
     <run>/summary.json                     Summary           (written when the run ends)
     <run>/rounds.json                      RoundsFile        (every batch, updated as they end)
+    <run>/clock.json                       each process's seconds (roska.evolution.clock)
     <run>/candidates.json                  CandidatesFile    (every candidate of the run)
     <run>/best/best.json                   BestRecord        (+ policy.pt, reward.py)
     <run>/rounds/bNN/askA/<name>.check.json  RewardCheck     (a reward that passed its checks)
@@ -616,6 +617,11 @@ class Summary(FileRecord):
         retrain_mts, retrain_mts_std, retrain_seeds: the final reward retrained from scratch
             (``eval.retrain_seeds`` seeds, T_eureka each): mean and sample std of their MTS.
         wall_s: seconds of this process (a resumed run counts only its own).
+        run_wall_s: seconds of every process that worked on the run (``clock.json``, to
+            within its 30 s beat; a killed process's time is counted, including work its
+            successor redid); NaN when an earlier process's time is unknown (resumed from a
+            directory written before the clock) or in records from before it.
+        processes: how many processes worked on the run (1: never resumed; 0: not recorded).
         status: ``"finished"`` (the whole schedule ran) or ``"stopped"`` (a batch failed for
             good: the summary is of the best so far; resuming asks that batch afresh).
         stop_reason: why a stopped run stopped.
@@ -647,6 +653,8 @@ class Summary(FileRecord):
     retrain_mts_std: float = math.nan
     retrain_seeds: int = 0
     wall_s: float = 0.0
+    run_wall_s: float = math.nan
+    processes: int = 0
     status: str = "finished"
     stop_reason: str = ""
 

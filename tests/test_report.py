@@ -552,6 +552,32 @@ def test_diverged_copy_steps_are_summed_per_run_and_in_the_readme(tmp_path):
             "them; most in one run: 5 (ant / sparse / seed 2).") in res
 
 
+def test_cost_counts_every_process_of_a_resumed_run_and_marks_lower_bounds(tmp_path):
+    from roska.report.readme import results_section
+    from roska.report.tables import group_runs
+
+    cpu = tmp_path / "cpu"
+    cases = {0: (600.0, 1500.0, 2),             # resumed with the clock: 1 500 s in all
+             1: (600.0, float("nan"), 2),       # resumed from before it: 600 s at least
+             2: (900.0, float("nan"), 0)}       # records from before the clock
+    for seed, (wall, run_wall, processes) in cases.items():
+        d = _cpu_run(cpu, "human", seed, 1.0, wall_s=wall)
+        s = Summary.load(d / "summary.json")
+        s.run_wall_s, s.processes = run_wall, processes
+        s.save(d / "summary.json")
+    runs, _ = find_runs([cpu])
+    by_seed = {r.seed: r for r in runs}
+    assert [by_seed[k].wall_s for k in (0, 1, 2)] == [1500.0, 600.0, 900.0]
+    assert [by_seed[k].wall_counts_every_process for k in (0, 1, 2)] == [True, False, None]
+    res = "\n".join(results_section(runs, group_runs(runs)))
+    assert "- human: 3 runs, 16.7 min per run on average, 0.83 h in all" in res  # 3 000 s
+    assert ("Resumed from a directory written before `run_wall_s` (their time is the last "
+            "process's, a lower bound): ant human seed 1.") in res
+    table = (build_report([cpu], tmp_path / "rep")).read_text()
+    walls = [line.split(" | ")[8] for line in table.splitlines() if "| `" in line]
+    assert walls == ["25.0 min", "≥ 10.0 min", "15.0 min"]  # the runs table, seeds 0, 1, 2
+
+
 def test_baseline_curve_is_the_running_max_of_its_job(tmp_path):
     d = _cpu_run(tmp_path, "sparse_tts", 0, 1.0, tts=4)
     job = json.loads((d / "jobs" / "b00_sparse_tts" / "result.json").read_text())

@@ -48,6 +48,7 @@ import torch
 from roska.config import Config
 from roska.envs import make_task
 from roska.envs.card import TaskCard, task_card
+from roska.evolution.clock import RunClock
 from roska.evolution.executors import Executor, InProcessExecutor
 from roska.evolution.jobs import SearchPlan, TrainJob
 from roska.llm.base import Reply
@@ -186,6 +187,7 @@ class CoEvolution:
         self.best_history: list[BestEntry] = []
         self.extra_epochs = self.extra_frames = 0
         self._digests: dict[str, str] = {}  # state path -> SHA-256 recorded in its result
+        self.clock: RunClock | None = None  # while run() runs: every process's time (clock.json)
 
     # -- helpers -----------------------------------------------------------------------------
     def _dry_state(self):
@@ -452,7 +454,8 @@ class CoEvolution:
         """
         with RunLock(self.run_dir):
             self._check_config()
-            return self._run()
+            with RunClock(self.run_dir) as self.clock:
+                return self._run()
 
     def _check_config(self) -> None:
         saved = self.run_dir / "config.yaml"
@@ -674,6 +677,8 @@ class CoEvolution:
             summary.retrain_mts = float(np.mean(retrain))
             summary.retrain_mts_std = float(np.std(retrain, ddof=1)) if len(retrain) > 1 else 0.0
         summary.wall_s = time.perf_counter() - t0
+        if self.clock is not None:
+            summary.run_wall_s, summary.processes = self.clock.total(), self.clock.processes
         CandidatesFile(candidates=self.candidates).save(self.run_dir / "candidates.json")
         summary.save(self.run_dir / "summary.json")
         return summary

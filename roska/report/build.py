@@ -81,7 +81,7 @@ def section_runs(runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[st
         diverged = r.unstable_steps
         rows.append([
             r.label, f"`{r.path}`", r.task, r.method, r.scale, r.seed, fmt_num(r.mts),
-            fmt_count(r.tts_epochs), fmt_seconds(r.summary.wall_s),
+            fmt_count(r.tts_epochs), ("≥ " if r.wall_counts_every_process is False else "") + fmt_seconds(r.wall_s),
             DASH if diverged is None else fmt_count(diverged),
             llm.calls if asked else DASH, tokens, cost,
         ])

@@ -231,21 +231,27 @@ def _hns(runs: Sequence[Run], groups: Groups, scale: str) -> list[str]:
 
 
 def _hours(runs: Sequence[Run]) -> str:
-    total = sum(float(r.summary.wall_s) for r in _by_seed(runs) if finite(r.summary.wall_s))
+    total = sum(r.wall_s for r in _by_seed(runs) if finite(r.wall_s))
     return f"{total / 3600:.2f} h"
 
 
 def _cost(sub: Sequence[Run]) -> list[str]:
     lines = ["#### Cost", "",
-             "Wall time per run (`summary.json`'s `wall_s`, the run's own process), by method "
-             "over all tasks:", ""]
+             "Wall time per run (`summary.json`'s `run_wall_s`: every process of a resumed run; "
+             "in records from before it, `wall_s`: the last process's), by method over all "
+             "tasks:", ""]
     for m in order_methods({r.method for r in sub}):
         g = _by_seed([r for r in sub if r.method == m])
-        mean, _, _ = mean_std(r.summary.wall_s for r in g)
+        mean, _, _ = mean_std(r.wall_s for r in g)
         runs = "1 run" if len(g) == 1 else f"{len(g)} runs"
         lines.append(f"- {m}: {runs}, {fmt_seconds(mean)} per run on average, "
                      f"{_hours(g)} in all")
     lines += [f"- all {len(sub)} runs: {_hours(sub)}", ""]
+    low = [r for r in _by_seed(sub) if r.wall_counts_every_process is False]
+    if low:
+        names = ", ".join(f"{r.task} {r.method} seed {r.seed}" for r in low)
+        lines += [f"Resumed from a directory written before `run_wall_s` (their time is "
+                  f"the last process's, a lower bound): {names}.", ""]
     return lines
 
 

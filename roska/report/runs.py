@@ -159,6 +159,24 @@ class Run:
         return float(self.summary.tts_frames)
 
     @property
+    def wall_s(self) -> float:
+        """float: seconds the run took: every process's (``run_wall_s``, ``clock.json``) where
+        known, else its last process's (``wall_s``: records from before the clock, or a run
+        resumed from a directory written before it)."""
+        total = float(self.summary.run_wall_s)
+        return total if finite(total) else float(self.summary.wall_s)
+
+    @property
+    def wall_counts_every_process(self) -> bool | None:
+        """bool | None: whether :attr:`wall_s` is the whole run's time: ``True`` when every
+        process's time is known, ``False`` for a resumed run whose earlier time is not (its
+        :attr:`wall_s` is a lower bound), ``None`` for records from before processes were
+        counted."""
+        if finite(float(self.summary.run_wall_s)):
+            return True
+        return None if self.summary.processes == 0 else self.summary.processes == 1
+
+    @property
     def unstable_steps(self) -> int | None:
         """int | None: copy-steps whose simulation diverged (reset, scored 0) in the epochs
         its job records keep (a search job keeps its best trial's); ``None`` for runs made

@@ -54,9 +54,10 @@ def write_config(run_dir, cfg):
 
 
 def comparable(summary, run_dir):
-    """A summary's figures, its paths relative to ``run_dir`` (wall time left out)."""
+    """A summary's figures, its paths relative to ``run_dir`` (wall time and processes left out)."""
     data = summary.to_json()
-    data.pop("wall_s")
+    for key in ("wall_s", "run_wall_s", "processes"):
+        data.pop(key)
     root = str(Path(run_dir).resolve())
 
     def rel(p):
