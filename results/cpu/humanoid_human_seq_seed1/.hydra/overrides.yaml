@@ -1,0 +1,4 @@
+- seed=1
+- task=humanoid
+- method=human_seq
+- +study=cpu
