@@ -1,0 +1,4 @@
+- seed=0
+- task=ant
+- method=roska
+- +study=cpu

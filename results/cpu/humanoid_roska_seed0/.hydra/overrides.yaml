@@ -1,0 +1,4 @@
+- seed=0
+- task=humanoid
+- method=roska
+- +study=cpu
