@@ -25,8 +25,9 @@ A run holds its directory's lock (:class:`~roska.rundir.RunLock`) while it runs.
 state's SHA-256 is recorded in its job's result when the result comes back, and verified
 before the state is used: a stored result whose state is missing or damaged, whose
 ``result.json`` does not parse, or that failed through no fault of its candidate
-(``fault == "infrastructure"``) is trained again (jobs are seeded by their key, so it trains
-the same); a state that changes while the run uses it is a :class:`CheckpointError`. A batch
+(``fault == "infrastructure"``), and a job killed before its result, is trained again (jobs are
+seeded by their key, so it trains the same; the earlier attempt is kept under ``retried/``); a
+state that changes while the run uses it is a :class:`CheckpointError`. A batch
 whose rewards all fail their checks for good stops the run with a summary of the best so far
 (``status: stopped``); resuming asks that batch afresh.
 """
@@ -335,11 +336,14 @@ class CoEvolution:
         return results
 
     def _prepare(self, job: TrainJob) -> None:
-        """Before ``job`` runs: a stored result that is not to be trusted goes (it trains again);
-        its start state must be the one recorded."""
-        path = Path(job.out_dir) / "result.json"
+        """Before ``job`` runs: an earlier attempt that is not to be trusted (a stored result that
+        fails its checks, or a directory without a result: the attempt was killed) is set aside
+        under ``retried/`` (it trains again, in an empty directory, so its scalars are not
+        appended to the killed attempt's); its start state must be the one recorded."""
+        out = Path(job.out_dir)
+        path = out / "result.json"
+        why = None
         if path.exists():
-            why = None
             try:
                 stored = JobResult.load(path)
             except CorruptRecord as err:
@@ -349,11 +353,25 @@ class CoEvolution:
                     why = f"its stored failure was not the candidate's ({stored.reason})"
                 elif stored.status == "ok" and stored.state_path:
                     why = self._stored_state(stored, path)
-            if why is not None:
-                log.warning("job %s: %s; training it again", job.key, why)
-                shutil.rmtree(job.out_dir)
+        elif out.is_dir() and any(out.iterdir()):
+            why = "an earlier attempt stopped before its result (no result.json)"
+        if why is not None:
+            aside = self._set_aside(out)
+            log.warning("job %s: %s; training it again (the earlier attempt is in %s)",
+                        job.key, why, aside)
         if job.start_state:
             verify_state(job.start_state, self._digests.get(str(job.start_state), ""))
+
+    def _set_aside(self, out: Path) -> Path:
+        """Move a job's earlier attempt to ``<run>/retried/<key>.<n>`` (n = 0, 1, ...)."""
+        root = self.run_dir / "retried"
+        root.mkdir(exist_ok=True)
+        n = 0
+        while (root / f"{out.name}.{n}").exists():
+            n += 1
+        dest = root / f"{out.name}.{n}"
+        out.rename(dest)
+        return dest
 
     def _stored_state(self, stored: JobResult, path: Path) -> str | None:
         """Why a stored ok result's state is not usable (``None``: it is; its hash is kept)."""

@@ -185,6 +185,33 @@ def test_every_state_is_hashed_and_a_damaged_one_is_trained_again_on_resume(tmp_
     assert sha256_file(d / "best" / "policy.pt") == sha256_file(tmp_path / "whole" / "best" / "policy.pt")
 
 
+def test_a_job_killed_before_its_result_trains_again_in_an_empty_directory(tmp_path, caplog):
+    cfg = cfg_for(*ROSKA)
+    whole = CoEvolution(cfg, tmp_path / "whole").run()
+    d = tmp_path / "a"
+    with pytest.raises(KeyboardInterrupt):
+        CoEvolution(cfg, d, executor=KilledAfter(3)).run()
+    # the third job was killed while it trained: its scalars so far, no result, no state
+    key = sorted(stored_results(d))[-1]
+    job = d / "jobs" / key
+    (job / "result.json").unlink()
+    (job / "state.pt").unlink()
+    stale = job / "logs" / "scalars" / "reward.csv"
+    stale.write_text(stale.read_text() + "999999,-7.0\n")
+    (d / "retried" / f"{key}.0").mkdir(parents=True)  # an earlier retry's attempt stays
+    caplog.set_level("WARNING")
+    resumed = CoEvolution(cfg, d).run()
+    assert comparable(resumed, d) == comparable(whole, tmp_path / "whole")
+    aside = d / "retried" / f"{key}.1"
+    assert not any((d / "retried" / f"{key}.0").iterdir())
+    assert f"job {key}: an earlier attempt stopped before its result" in caplog.text
+    assert str(aside) in caplog.text
+    assert (aside / "logs" / "scalars" / "reward.csv").read_text().endswith("999999,-7.0\n")
+    fresh = (job / "logs" / "scalars" / "reward.csv").read_text()
+    assert fresh == (tmp_path / "whole" / "jobs" / key / "logs" / "scalars" / "reward.csv").read_text()
+    assert "999999" not in fresh
+
+
 def test_a_state_damaged_while_the_run_uses_it_is_a_clear_error(tmp_path, monkeypatch):
     real_seal = CoEvolution._seal
 
