@@ -118,7 +118,8 @@ def run(cfg: Config, run_dir: Path, resumed: bool = False) -> Summary:
 
 
 def _run_locked(cfg: Config, run_dir: Path, resumed: bool) -> Summary:
-    with RunLock(run_dir):
+    lock = RunLock(run_dir)
+    with lock:
         if not resumed:
             check_new_run_dir(run_dir, cfg)
         else:
@@ -138,7 +139,7 @@ def _run_locked(cfg: Config, run_dir: Path, resumed: bool) -> Summary:
             with tqdm(total=total, desc=f"{cfg.task.name}/{cfg.method.name}", unit="cand",
                       disable=not cfg.progress) as bar:
                 runner = CoEvolution(cfg, run_dir, designer=designer, executor=executor,
-                                     card=card, logger=logger, progress=bar)
+                                     card=card, logger=logger, progress=bar, lock=lock)
                 return runner.run()
         finally:
             executor.close()

@@ -63,14 +63,12 @@ def _is_under(key: str, prefixes: Iterable[str]) -> bool:
 
 
 # -- the lock ------------------------------------------------------------------------------------
-_HELD: dict[str, list[int]] = {}  # lock file (real path) -> [fd, depth], this process's locks
-
-
 class RunLock:
     """An exclusive, process-lifetime lock on a run directory (``<run_dir>/.lock``).
 
-    Re-entrant within a process (``main`` and the orchestrator both take it); released when
-    the outermost holder exits, or when the process dies.
+    Re-entrant on the same object (``main`` takes it and hands it to the orchestrator, which
+    takes it again); released when the outermost ``with`` exits, or when the process dies.
+    Another ``RunLock`` on the same directory is refused, in this process too.
 
     Raises:
         RunLocked: (on entry) another process holds it; names its PID and host.
@@ -79,15 +77,14 @@ class RunLock:
     def __init__(self, run_dir: str | os.PathLike[str]) -> None:
         self.run_dir = Path(run_dir)
         self.path = self.run_dir / ".lock"
-        self._key: str | None = None
+        self._fd: int | None = None
+        self._depth = 0
 
     def acquire(self) -> RunLock:
-        self.run_dir.mkdir(parents=True, exist_ok=True)
-        key = os.path.realpath(self.path)
-        if key in _HELD:
-            _HELD[key][1] += 1
-            self._key = key
+        if self._depth:
+            self._depth += 1
             return self
+        self.run_dir.mkdir(parents=True, exist_ok=True)
         try:
             fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
         except OSError as err:
@@ -107,20 +104,22 @@ class RunLock:
         info = {"pid": os.getpid(), "host": socket.gethostname(),
                 "since": datetime.datetime.now().astimezone().isoformat(timespec="seconds")}
         os.write(fd, (json.dumps(info) + "\n").encode())
-        _HELD[key] = [fd, 1]
-        self._key = key
+        self._fd, self._depth = fd, 1
         return self
 
     def release(self) -> None:
-        key, self._key = self._key, None
-        held = _HELD.get(key) if key is not None else None
-        if held is None:
+        if not self._depth:
             return
-        held[1] -= 1
-        if held[1] == 0:
-            del _HELD[key]
-            fcntl.flock(held[0], fcntl.LOCK_UN)
-            os.close(held[0])
+        self._depth -= 1
+        if self._depth == 0 and self._fd is not None:
+            fd, self._fd = self._fd, None
+            fcntl.flock(fd, fcntl.LOCK_UN)
+            os.close(fd)
+
+    @property
+    def held(self) -> bool:
+        """Whether this object holds the lock now."""
+        return self._depth > 0
 
     def __enter__(self) -> RunLock:
         return self.acquire()

@@ -156,6 +156,11 @@ class CoEvolution:
         logger: a torchrl logger for run-level scalars (best so far, batch winners), or ``None``.
         max_reasks: how often a batch whose candidates all failed is asked again.
         progress: a tqdm-like bar, advanced once per trained candidate.
+        lock: the run directory's :class:`~roska.rundir.RunLock`, when the caller holds it
+            already (``roska.main`` does); default: a new one, taken by :meth:`run`.
+
+    Raises:
+        ValueError: ``lock`` is of another directory.
     """
 
     def __init__(
@@ -168,10 +173,14 @@ class CoEvolution:
         logger: Any = None,
         max_reasks: int = 3,
         progress: Any = None,
+        lock: RunLock | None = None,
     ) -> None:
         self.cfg = cfg
         self.method = cfg.method
         self.run_dir = Path(run_dir).resolve()
+        if lock is not None and lock.run_dir.resolve() != self.run_dir:
+            raise ValueError(f"the lock of {lock.run_dir} was given for the run in {self.run_dir}")
+        self.lock = lock if lock is not None else RunLock(self.run_dir)
         self.card = card or task_card(cfg.task.name, cfg.task.kwargs, cfg.task.description)
         if designer is None and self.method.rewards == "designer":
             designer = make_designer(cfg.llm, self.run_dir, seed=cfg.seed)
@@ -470,7 +479,7 @@ class CoEvolution:
                 ``status: stopped``).
             RoundFailed: batch 0 failed for good, or no candidate ever trained.
         """
-        with RunLock(self.run_dir):
+        with self.lock:
             self._check_config()
             with RunClock(self.run_dir) as self.clock:
                 return self._run()

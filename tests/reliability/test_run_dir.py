@@ -71,8 +71,17 @@ def test_a_second_run_on_a_locked_directory_fails_at_once_naming_the_holder(tmp_
         holder.kill()
         holder.wait()
     # the lock went with its (killed) process: no stale lock
-    with RunLock(d), RunLock(d):  # re-entrant within a process
-        assert json.loads((d / ".lock").read_text())["pid"] == os.getpid()
+    lock = RunLock(d)
+    with lock, lock:  # re-entrant on the same object (main hands its lock to the orchestrator)
+        assert lock.held and json.loads((d / ".lock").read_text())["pid"] == os.getpid()
+        with pytest.raises(RunLocked, match=f"PID {os.getpid()} on "):
+            RunLock(d).acquire()  # another lock, even in this process
+        with pytest.raises(RunLocked, match=f"PID {os.getpid()} on "):
+            CoEvolution(cfg, d).run()
+        CoEvolution(cfg, d, lock=lock)  # the holder's own lock is accepted
+        with pytest.raises(ValueError, match="the lock of .* was given for the run in"):
+            CoEvolution(cfg, tmp_path / "other", lock=lock)
+    assert not lock.held
     RunLock(d).acquire().release()
 
 
