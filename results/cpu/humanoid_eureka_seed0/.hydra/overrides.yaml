@@ -1,0 +1,4 @@
+- seed=0
+- task=humanoid
+- method=eureka
+- +study=cpu
