@@ -1,0 +1,4 @@
+- seed=1
+- task=ant
+- method=eureka
+- +study=cpu

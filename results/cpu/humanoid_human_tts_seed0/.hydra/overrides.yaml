@@ -1,0 +1,4 @@
+- seed=0
+- task=humanoid
+- method=human_tts
+- +study=cpu
