@@ -606,6 +606,10 @@ class ExecutorConfig:
             memory, split between the workers).
         stall_timeout_s: a job that finishes no epoch for this long is stopped (a hang) ...
         stall_factor: ... or for this many median epoch times, whichever is longer.
+        checkpoint_s: a job's final training phase writes a checkpoint every this many seconds
+            (0: none); a run resumed after a kill continues each unfinished job from its
+            checkpoint, exactly as it would have trained on (the same epochs, bit for bit),
+            so a kill costs at most this long of one job's training.
     """
 
     kind: str = "isolated"
@@ -614,6 +618,7 @@ class ExecutorConfig:
     memory_gb: float = 0.0
     stall_timeout_s: float = 120.0
     stall_factor: float = 20.0
+    checkpoint_s: float = 300.0
 
     def validate(self) -> None:
         _check(
@@ -627,6 +632,8 @@ class ExecutorConfig:
                f"must be > 0, got {self.stall_timeout_s}")
         _check(self.stall_factor >= 1, "executor.stall_factor",
                f"must be >= 1, got {self.stall_factor}")
+        _check(self.checkpoint_s >= 0, "executor.checkpoint_s",
+               f"must be >= 0 (0: no checkpoints), got {self.checkpoint_s}")
         if self.kind == "ray":
             import importlib.util
 

@@ -32,3 +32,23 @@ class KilledAfter(InProcessExecutor):
             self.left -= 1
             out.append(super().map([j])[0])
         return out
+
+
+class KilledInJob(InProcessExecutor):
+    """The run is killed (``KeyboardInterrupt``) while its first job trains, after ``n`` of
+    its epochs (their scalars logged: a kill between two checkpoints)."""
+
+    def __init__(self, n):
+        self.n = n
+
+    def map(self, jobs):
+        from roska.evolution.jobs import run_job
+
+        seen = []
+
+        def progress(epoch_s):
+            seen.append(epoch_s)
+            if len(seen) == self.n:
+                raise KeyboardInterrupt("killed")
+
+        return [run_job(jobs[0], progress)]

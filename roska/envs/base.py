@@ -20,6 +20,7 @@ Each step yields, besides the observation,
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar, TypeVar
@@ -226,6 +227,8 @@ class BatchedTask:
     max_qvel: ClassVar[float] = 400.0
     #: attribute names of :attr:`reward_state` and their layouts (filled per instance)
     reward_state_spec: dict[str, FieldSpec]
+    #: attributes :meth:`state_dict` leaves out (this batch's own MuJoCo warning counts)
+    _unsaved: ClassVar[frozenset[str]] = frozenset({"_warn_count"})
 
     def __init__(
         self,
@@ -425,6 +428,81 @@ class BatchedTask:
             human_terms=terms,
             unstable=unstable,
         )
+
+    # -- state -----------------------------------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        """Everything the task's future steps depend on, as plain data (``torch.save``-able).
+
+        ``physics`` is every copy's full MuJoCo integration state ``[N, nstate]`` (positions,
+        velocities, controls, the solver's warm start, mocap bodies, ...); ``rngs`` the state of
+        each copy's reset generator; ``attrs`` every tensor, writable array, number and ``None``
+        the task holds (its reward-input fields, episode counters and statistics, constants),
+        except views of the physics and MuJoCo's outputs, which follow from the physics on the
+        next step. Tensors are saved together, so views among them stay views.
+
+        A task loaded with :meth:`load_state_dict` into a fresh instance of the same
+        configuration steps exactly as this one would have: the same observations, scores and
+        resets, bit for bit.
+        """
+        physics = self.batch.state
+        attrs: dict[str, Any] = {}
+        for name, value in vars(self).items():
+            if name in self._unsaved:
+                continue
+            if isinstance(value, torch.Tensor):
+                attrs[name] = value
+            elif isinstance(value, np.ndarray):
+                if value.flags.writeable and not np.shares_memory(value, physics):
+                    attrs[name] = value.copy()
+            elif value is None or isinstance(value, (bool, int, float, np.integer, np.floating)):
+                attrs[name] = value
+        return {
+            "task": type(self).__name__,
+            "num_envs": self.num_envs,
+            "physics": physics.copy(),
+            "rngs": [g.bit_generator.state for g in self._rngs],
+            # one deepcopy of all tensors: views of one another stay views of the copies
+            "attrs": copy.deepcopy(attrs),
+        }
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> None:
+        """Continue from a :meth:`state_dict` of a task of the same class and configuration.
+
+        Raises:
+            ValueError: the state is of another task, number of copies or model (the names,
+                types and shapes of what it holds differ from this task's); nothing is changed.
+        """
+        where = f"{self.name}: the saved task state"
+        if state.get("task") != type(self).__name__ or state.get("num_envs") != self.num_envs:
+            raise ValueError(
+                f"{where} is of {state.get('task')!r} with {state.get('num_envs')} copies, "
+                f"this task is {type(self).__name__!r} with {self.num_envs} copies"
+            )
+        physics = np.asarray(state["physics"])
+        if physics.shape != self.batch.state.shape:
+            raise ValueError(
+                f"{where} has physics of shape {physics.shape}, this model's is "
+                f"{self.batch.state.shape} (another robot or model parameters?)"
+            )
+        mine = self.state_dict()["attrs"]
+        attrs = dict(state["attrs"])
+        if sorted(attrs) != sorted(mine):
+            diff = sorted(set(attrs) ^ set(mine))
+            raise ValueError(f"{where} holds other attributes than this task ({', '.join(diff)})")
+        for name, value in attrs.items():
+            old = mine[name]
+            same = type(value) is type(old) or (value is None or old is None)
+            if isinstance(old, (torch.Tensor, np.ndarray)) and same:
+                same = tuple(value.shape) == tuple(old.shape) and value.dtype == old.dtype
+            if not same:
+                raise ValueError(f"{where}: {name!r} does not fit this task's (shape or type)")
+        self.batch.state[:] = physics
+        for g, s in zip(self._rngs, state["rngs"], strict=True):
+            g.bit_generator.state = s
+        for name, value in copy.deepcopy(attrs).items():
+            setattr(self, name, value)
+        # MuJoCo's warning counters are this batch's own (a divergence shows as a rise)
+        self._warn_count = self._bad_warning_count()
 
     def get_data(self, i: int = 0) -> mujoco.MjData:
         """A full ``MjData`` of copy ``i`` (with ``mj_forward`` run), e.g. for rendering."""

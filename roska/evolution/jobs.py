@@ -4,7 +4,9 @@ A :class:`TrainJob` is plain data (configs, a reward given by name or by its che
 path of a start state, the task's sizes), so it can run in this process, a process pool or a Ray
 worker, and its result does not depend on where: every job is seeded by its own ``seed``.
 Results are written next to the job (``result.json`` + ``state.pt``), which is also what makes a
-killed run resumable: a job whose result exists is loaded, not run again.
+killed run resumable: a job whose result exists is loaded, not run again, and a job killed in
+its final training phase continues from its last checkpoint (:data:`CHECKPOINT`, every
+``checkpoint_s`` seconds), training the epochs it had left exactly as it would have.
 
 A reward is loaded once per job, from the :class:`~roska.records.RewardCheck` the orchestrator
 wrote when it checked it (hashes verified, the saved TorchScript function loaded): no static
@@ -14,6 +16,10 @@ checks, compile or dry run again, however many alpha trials the job runs.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
+import os
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -28,7 +34,7 @@ from roska.records import JobResult, RewardSpec, SearchRecord
 from roska.reward.builtin import builtin_reward
 from roska.reward.pipeline import load_checked_reward
 from roska.rl.loggers import make_logger_for
-from roska.rl.trainer import PPOTrainer, TrainingFailed, torch_threads
+from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed, torch_threads
 
 
 @dataclasses.dataclass
@@ -66,6 +72,9 @@ class TrainJob:
             final training phase, under ``out_dir``.
         reward_max_step_ms: the reward's time limit per env step (``reward.max_step_ms``;
             0: none).
+        checkpoint_s: while the job's final training phase runs, a checkpoint
+            (:data:`CHECKPOINT`) is written every this many seconds (0: none); a job started
+            again in the same directory continues from it (:func:`run_job`).
     """
 
     key: str
@@ -83,6 +92,97 @@ class TrainJob:
     torch_threads: int = 0
     logger: str = "none"
     reward_max_step_ms: float = 0.0
+    checkpoint_s: float = 0.0
+
+
+#: a job's checkpoint of its final training phase, in its directory (removed when it finishes)
+CHECKPOINT = "checkpoint.pt"
+#: version of the checkpoint's layout
+CHECKPOINT_FORMAT = 1
+#: TrainJob fields that do not change what a job trains (where it writes, how it logs, the
+#: threads: MuJoCo simulates each copy alike on any number; torch may round some kernels
+#: differently, so a job resumed under another executor's thread count continues with it),
+#: left out of its fingerprint
+_NOT_TRAINING = ("out_dir", "logger", "mujoco_threads", "checkpoint_s", "torch_threads")
+
+
+class CheckpointMismatch(RuntimeError):
+    """A job directory's checkpoint is not of this job, or does not load."""
+
+
+def job_fingerprint(job: TrainJob) -> str:
+    """SHA-256 of everything in ``job`` that decides what it trains (not where it writes)."""
+    d = {k: v for k, v in dataclasses.asdict(job).items() if k not in _NOT_TRAINING}
+    text = json.dumps(d, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def checkpoint_path(job: TrainJob) -> Path:
+    """Where ``job``'s checkpoint is written while it trains."""
+    return Path(job.out_dir) / CHECKPOINT
+
+
+def load_checkpoint(job: TrainJob) -> dict[str, Any] | None:
+    """``job``'s checkpoint, if its directory holds one (``None``: none).
+
+    Raises:
+        CheckpointMismatch: the file does not load, is of another layout, or was written by
+            another job (another reward, seed, config or start state): the message says which.
+    """
+    path = checkpoint_path(job)
+    if not path.is_file():
+        return None
+    try:
+        ckpt = torch.load(path, weights_only=False)
+    except Exception as err:  # noqa: BLE001 - any unreadable file is one to set aside
+        raise CheckpointMismatch(
+            f"its checkpoint {path} does not load ({type(err).__name__}: truncated or damaged?)"
+        ) from err
+    if not isinstance(ckpt, dict) or ckpt.get("format") != CHECKPOINT_FORMAT:
+        raise CheckpointMismatch(f"its checkpoint {path} is not of layout {CHECKPOINT_FORMAT}")
+    if ckpt.get("job") != job_fingerprint(job):
+        raise CheckpointMismatch(
+            f"its checkpoint {path} was written by another job (its reward, seed, configs or "
+            "start state differ)"
+        )
+    return ckpt
+
+
+def truncate_csv_scalars(log_dir: Path, last_step: int) -> None:
+    """Drop the lines of steps after ``last_step`` from the CSV scalars under ``log_dir``
+    (torchrl's ``CSVLogger`` appends: a resumed job would repeat the steps after its
+    checkpoint)."""
+    root = log_dir / "logs" / "scalars"
+    if not root.is_dir():
+        return
+    for f in root.rglob("*.csv"):
+        lines = f.read_text().splitlines(keepends=True)
+        keep = []
+        for line in lines:
+            step, comma, _ = line.partition(",")
+            if not (comma and line.endswith("\n") and step.isdigit()) or int(step) > last_step:
+                break  # steps only rise: the rest is the killed attempt's (or half a line)
+            keep.append(line)
+        tmp = f.with_suffix(".csv.tmp")
+        tmp.write_text("".join(keep))
+        os.replace(tmp, f)
+
+
+def purge_tensorboard_after(logger: Any, last_step: int) -> None:
+    """Mark a restart at ``last_step + 1`` in a TensorBoard logger's new event file.
+
+    TensorBoard drops the points of earlier event files from that step on (a ``SessionLog``
+    ``START`` event, as ``SummaryWriter(purge_step=...)`` writes), so the killed attempt's
+    steps after the checkpoint are not shown beside the resumed ones.
+    """
+    from tensorboard.compat.proto.event_pb2 import Event, SessionLog
+    from torchrl.record.loggers import TensorboardLogger
+
+    for lg in getattr(logger, "loggers", [logger]):
+        if isinstance(lg, TensorboardLogger):
+            writer = lg.experiment._get_file_writer()
+            writer.add_event(Event(step=last_step + 1, session_log=SessionLog(status=SessionLog.START)))
+            writer.flush()
 
 
 def result_path(job: TrainJob) -> Path:
@@ -120,7 +220,9 @@ def run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> J
 
 
 #: exceptions that are the machine's or the run's, not the candidate's: retried on resume
-INFRASTRUCTURE_ERRORS: tuple[type[BaseException], ...] = (MemoryError, OSError, KeyboardInterrupt)
+INFRASTRUCTURE_ERRORS: tuple[type[BaseException], ...] = (
+    MemoryError, OSError, KeyboardInterrupt, CheckpointMismatch,
+)
 
 
 def fault_of(err: BaseException) -> str:
@@ -150,6 +252,7 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
     on_epoch = None if progress is None else (lambda rec: progress(rec.wall_s))
     try:
         code_reward = _code_reward(job)
+        resumed = load_checkpoint(job)
 
         def make_trainer(logger: Any = None) -> PPOTrainer:
             # task_class imports task.module first: a worker process starts without your task
@@ -165,36 +268,53 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
                 reward_max_step_ms=job.reward_max_step_ms,
             )
 
-        start = torch.load(job.start_state, weights_only=False) if job.start_state else None
-        if job.search is not None:
-            plan = job.search
-            if job.card is None:
-                raise ValueError(f"job {job.key}: a search job needs the task's card")
-            init = fresh_init_state(
-                job.card.observation_dim, job.card.action_dim, job.ppo, plan.init_seed
-            )
-            res = evolve_policy(
-                plan.method.make_search(job.seed),
-                make_trainer,
-                start,
-                init,
-                plan.epochs,
-                plan.method.score_window or None,
-            )
-            search_rec = SearchRecord.from_json(res.to_dict())
-            epochs, frames = res.total_epochs, res.total_frames
-            records = [r.to_dict() for r in res.best_state.records]
-            start = res.best_state.state
-        trainer = make_trainer(make_logger_for(job.logger, out))
-        if start is not None:
-            trainer.load_state_dict(start)
+        if resumed is not None:  # the final phase of an attempt that was stopped
+            if resumed["search"] is not None:
+                search_rec = SearchRecord.from_json(resumed["search"])
+            records = list(resumed["records"])
+            epochs, frames = int(resumed["epochs"]), int(resumed["frames"])
+            phase = list(resumed["phase"])
+            truncate_csv_scalars(out, int(resumed["log_step"]))
+            logger = make_logger_for(job.logger, out)
+            purge_tensorboard_after(logger, int(resumed["log_step"]))
+            trainer = make_trainer(logger)
+            trainer.load_resume_state(resumed["trainer"])
+        else:
+            phase = []
+            start = torch.load(job.start_state, weights_only=False) if job.start_state else None
+            if job.search is not None:
+                plan = job.search
+                if job.card is None:
+                    raise ValueError(f"job {job.key}: a search job needs the task's card")
+                init = fresh_init_state(
+                    job.card.observation_dim, job.card.action_dim, job.ppo, plan.init_seed
+                )
+                res = evolve_policy(
+                    plan.method.make_search(job.seed),
+                    make_trainer,
+                    start,
+                    init,
+                    plan.epochs,
+                    plan.method.score_window or None,
+                )
+                search_rec = SearchRecord.from_json(res.to_dict())
+                epochs, frames = res.total_epochs, res.total_frames
+                records = [r.to_dict() for r in res.best_state.records]
+                start = res.best_state.state
+            trainer = make_trainer(make_logger_for(job.logger, out))
+            if start is not None:
+                trainer.load_state_dict(start)
         fpe = trainer.frames_per_epoch
+        saver = _Checkpointer(job, trainer, search_rec, records, epochs, frames, phase)
         try:
-            recs = trainer.learn(job.epochs)
+            recs = trainer.learn(job.epochs - len(phase), callback=saver)
+            failed = None
         except TrainingFailed as err:
-            recs = err.records
-            status, reason, fault = "failed", err.reason, "candidate"
-        records += [r.to_dict() for r in recs]
+            recs, failed = err.records, err
+        recs = phase + [r.to_dict() for r in recs]
+        if failed is not None:
+            status, reason, fault = "failed", failed.reason, "candidate"
+        records += recs
         epochs += len(recs)
         frames += len(recs) * fpe
     except Exception as err:  # a search where every alpha failed, a reward that won't load
@@ -214,4 +334,42 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
         state_path=state_path, epochs=epochs, frames=frames,
     )
     result.save(result_path(job))
+    checkpoint_path(job).unlink(missing_ok=True)  # the result supersedes it
     return result
+
+
+class _Checkpointer:
+    """``learn``'s callback: every ``job.checkpoint_s`` seconds, the job's checkpoint.
+
+    It holds what the job's result needs besides the final phase (the search, the records
+    and counts before the phase) and the phase's records so far, with the trainer's
+    :meth:`~roska.rl.trainer.PPOTrainer.resume_state` at the end of the last epoch.
+    """
+
+    def __init__(self, job: TrainJob, trainer: PPOTrainer, search: SearchRecord | None,
+                 records: list[dict[str, Any]], epochs: int, frames: int,
+                 phase: list[dict[str, Any]]) -> None:
+        self.job, self.trainer = job, trainer
+        self.head = {
+            "format": CHECKPOINT_FORMAT,
+            "job": job_fingerprint(job),
+            "search": None if search is None else search.to_json(),
+            "records": list(records),
+            "epochs": epochs,
+            "frames": frames,
+        }
+        self.phase = list(phase)
+        self.last = time.monotonic()
+
+    def __call__(self, rec: EpochRecord) -> None:
+        self.phase.append(rec.to_dict())
+        if self.job.checkpoint_s <= 0 or len(self.phase) >= self.job.epochs:
+            return  # none asked for, or the phase is over: the result follows
+        if time.monotonic() - self.last < self.job.checkpoint_s:
+            return
+        path = checkpoint_path(self.job)
+        tmp = path.with_suffix(".tmp")
+        torch.save({**self.head, "phase": self.phase, "log_step": self.trainer.frames,
+                    "trainer": self.trainer.resume_state()}, tmp)
+        os.replace(tmp, path)
+        self.last = time.monotonic()

@@ -51,7 +51,7 @@ from roska.envs import make_task
 from roska.envs.card import TaskCard, task_card
 from roska.evolution.clock import RunClock
 from roska.evolution.executors import Executor, InProcessExecutor
-from roska.evolution.jobs import SearchPlan, TrainJob
+from roska.evolution.jobs import CheckpointMismatch, SearchPlan, TrainJob, load_checkpoint
 from roska.llm.base import Reply
 from roska.llm.factory import make_designer
 from roska.llm.prompts import design_request
@@ -215,7 +215,7 @@ class CoEvolution:
             mujoco_threads=c.mujoco_threads, reward=reward, seed=job_seed(c.seed, key),
             epochs=epochs, out_dir=str(self.run_dir / "jobs" / key), card=self.card,
             start_state=start, search=search, torch_threads=c.ppo.update_threads,
-            reward_max_step_ms=c.reward.max_step_ms,
+            reward_max_step_ms=c.reward.max_step_ms, checkpoint_s=c.executor.checkpoint_s,
             logger="csv" if c.logger == "wandb" else c.logger,  # one W&B run per run, not job
         )
 
@@ -346,9 +346,11 @@ class CoEvolution:
 
     def _prepare(self, job: TrainJob) -> None:
         """Before ``job`` runs: an earlier attempt that is not to be trusted (a stored result that
-        fails its checks, or a directory without a result: the attempt was killed) is set aside
-        under ``retried/`` (it trains again, in an empty directory, so its scalars are not
-        appended to the killed attempt's); its start state must be the one recorded."""
+        fails its checks, or a directory without a result or a checkpoint of this job: the
+        attempt was killed) is set aside under ``retried/`` (it trains again, in an empty
+        directory, so its scalars are not appended to the killed attempt's); a killed attempt
+        with a checkpoint of this job continues from it (:func:`~roska.evolution.jobs.run_job`).
+        Its start state must be the one recorded."""
         out = Path(job.out_dir)
         path = out / "result.json"
         why = None
@@ -363,7 +365,17 @@ class CoEvolution:
                 elif stored.status == "ok" and stored.state_path:
                     why = self._stored_state(stored, path)
         elif out.is_dir() and any(out.iterdir()):
-            why = "an earlier attempt stopped before its result (no result.json)"
+            try:
+                ckpt = load_checkpoint(job)
+            except CheckpointMismatch as err:
+                why = f"an earlier attempt stopped before its result, and {err}"
+            else:
+                if ckpt is None:
+                    why = ("an earlier attempt stopped before its result and before its first "
+                           "checkpoint")
+                else:
+                    log.info("job %s: continuing from its checkpoint after epoch %d of %d",
+                             job.key, len(ckpt["phase"]), job.epochs)
         if why is not None:
             aside = self._set_aside(out)
             log.warning("job %s: %s; training it again (the earlier attempt is in %s)",

@@ -8,6 +8,7 @@ trunk, value clipping, bounds loss, value normalisation, reward scale) are off b
 from __future__ import annotations
 
 import contextlib
+import copy
 import dataclasses
 import math
 import os
@@ -16,7 +17,7 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 import torch
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictModuleBase
 from torch import Tensor, nn
 from torchrl.collectors import Collector
@@ -656,6 +657,55 @@ class PPOTrainer:
             self.optim.load_state_dict(state["optim"])
         self.epoch = int(state.get("epoch", 0))
         self.frames = int(state.get("frames", 0))
+
+    def resume_state(self) -> dict[str, Any]:
+        """:meth:`state_dict` plus what the next epoch depends on: a checkpoint to resume from.
+
+        Besides the policy, statistics, optimiser and counters: the task's state
+        (:meth:`~roska.envs.base.BatchedTask.state_dict`: every copy's physics, episode
+        counters and reset generators), the collector's carried step (the observation the next
+        action is drawn from, step counts, trajectory ids) and torch's random state (action
+        noise, minibatch order). A trainer built as this one was (same task, reward and
+        config), loaded with it by :meth:`load_resume_state`, trains the next epochs exactly
+        as this one would: the same records, bit for bit, bar the timings.
+        """
+        carrier = self.collector._carrier  # torchrl keeps the running step here between rollouts
+        trainer = self.state_dict()
+        trainer["optim"] = copy.deepcopy(trainer["optim"])  # a snapshot, not Adam's live moments
+        return {
+            "trainer": trainer,
+            "task": self.task.state_dict(),
+            "carrier": carrier.clone().to_dict(),
+            "carrier_batch": list(carrier.batch_size),
+            "traj_pool": self.collector._traj_pool.state_dict(),
+            "torch_rng": torch.get_rng_state(),
+        }
+
+    def load_resume_state(self, state: dict[str, Any]) -> None:
+        """Continue from a :meth:`resume_state` (of a trainer built with the same arguments).
+
+        Raises:
+            ValueError: the state is another task's or configuration's (see
+                :meth:`~roska.envs.base.BatchedTask.load_state_dict`), or its carried step does
+                not fit this env.
+        """
+        carrier = TensorDict(state["carrier"], batch_size=state["carrier_batch"])
+        mine = self.collector._carrier
+        keys, own = ({str(k) for k in td.keys(True, True)} for td in (carrier, mine))
+        shapes = {str(k): v.shape for k, v in mine.items(True, True)}
+        # after a rollout it also holds the last action, which the next step overwrites
+        if not own <= keys or any(
+            v.shape != shapes[str(k)] for k, v in carrier.items(True, True) if str(k) in own
+        ):
+            raise ValueError(
+                "the checkpoint's carried step does not fit this env (entries "
+                f"{sorted(keys)} vs {sorted(own)}, or their shapes): another task or config"
+            )
+        self.task.load_state_dict(state["task"])
+        self.load_state_dict(state["trainer"])
+        self.collector._carrier = carrier
+        self.collector._traj_pool.load_state_dict(state["traj_pool"])
+        torch.set_rng_state(state["torch_rng"])
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the state to ``path`` (atomically: a killed run never leaves half a file)."""

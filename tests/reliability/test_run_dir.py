@@ -17,6 +17,7 @@ from rundir_helpers import (
     GOOD,
     ROOT,
     KilledAfter,
+    KilledInJob,
     ScriptedDesigner,
     cfg_for,
     comparable,
@@ -219,6 +220,42 @@ def test_a_job_killed_before_its_result_trains_again_in_an_empty_directory(tmp_p
     fresh = (job / "logs" / "scalars" / "reward.csv").read_text()
     assert fresh == (tmp_path / "whole" / "jobs" / key / "logs" / "scalars" / "reward.csv").read_text()
     assert "999999" not in fresh
+
+
+def test_a_run_killed_inside_its_one_job_continues_it_from_its_checkpoint(tmp_path, caplog):
+    """A baseline's single job, killed after 3 of its 4 epochs (checkpoints after each):
+    resumed, it trains the last epoch only, and the run's records are the uninterrupted
+    run's; the job's scalars hold each epoch once. Without a checkpoint of this job (another
+    seed's), the attempt is set aside and trained again."""
+    over = ("method=human", *FAST, "eval.episodes=2", "executor.checkpoint_s=1e-9")
+    cfg = cfg_for(*over)
+    whole = CoEvolution(cfg, tmp_path / "whole").run()
+    d = tmp_path / "a"
+    with pytest.raises(KeyboardInterrupt):
+        CoEvolution(cfg, d, executor=KilledInJob(3)).run()
+    (key,) = [p.name for p in (d / "jobs").iterdir()]
+    assert (d / "jobs" / key / "checkpoint.pt").is_file()
+    caplog.set_level("INFO")
+    resumed = CoEvolution(cfg, d).run()
+    assert f"job {key}: continuing from its checkpoint after epoch 2 of 4" in caplog.text
+    assert comparable(resumed, d) == comparable(whole, tmp_path / "whole")
+    assert not (d / "retried").exists()
+    for f in ("reward.csv", "task_score.csv"):
+        got = (d / "jobs" / key / "logs" / "scalars" / f).read_text()
+        assert got == (tmp_path / "whole" / "jobs" / key / "logs" / "scalars" / f).read_text()
+        assert got.count("\n") == 4
+    # another job's checkpoint in the directory: set aside, trained from its first epoch
+    other = tmp_path / "b"
+    with pytest.raises(KeyboardInterrupt):
+        CoEvolution(cfg_for(*over, "seed=1"), other, executor=KilledInJob(3)).run()
+    shutil.copy(other / "jobs" / key / "checkpoint.pt", d / "jobs" / key / "checkpoint.pt")
+    (d / "jobs" / key / "result.json").unlink()
+    (d / "summary.json").unlink()
+    CoEvolution(cfg, d).run()
+    assert f"job {key}: an earlier attempt stopped before its result, and its checkpoint" in caplog.text
+    assert "was written by another job" in caplog.text
+    assert (d / "retried" / f"{key}.0" / "checkpoint.pt").is_file()
+    assert JobResult.load(d / "jobs" / key / "result.json").epochs == 4
 
 
 def test_a_state_damaged_while_the_run_uses_it_is_a_clear_error(tmp_path, monkeypatch):

@@ -1,5 +1,6 @@
 """PPOTrainer: records, state round trips, checkpoints, determinism, learning on ant."""
 
+import json
 import math
 
 import pytest
@@ -138,3 +139,61 @@ def test_a_diverging_update_fails_the_trainer_before_poisoning_it():
     assert tr.failed
     # the non-finite loss was caught before any optimiser step: parameters are still finite
     assert all(bool(torch.isfinite(p).all()) for p in tr.actor.parameters())
+
+
+def _same_records(a, b):
+    """Equal records bar the timings (NaN equal to NaN: an epoch where no episode ended)."""
+
+    def strip(recs):
+        timing = ("collect_s", "update_s", "wall_s")
+        return [json.dumps({k: v for k, v in r.to_dict().items() if k not in timing}) for r in recs]
+
+    return strip(a) == strip(b)
+
+
+def _equal_states(a, b, where=""):
+    assert type(a) is type(b), where
+    if isinstance(a, dict):
+        assert sorted(a) == sorted(b), where
+        for k in a:
+            _equal_states(a[k], b[k], f"{where}/{k}")
+    elif isinstance(a, torch.Tensor):
+        assert torch.equal(a, b), where
+    else:
+        assert a == b, where
+
+
+@pytest.mark.parametrize("name", ["ant", "shadow_hand"])
+def test_a_trainer_loaded_with_a_resume_state_trains_on_exactly_as_the_original(tmp_path, name):
+    """Resumed after epoch 3 of 7 in a fresh trainer (another seed: everything is replaced):
+    the same records bar timings and the same final state, bit for bit; episodes end in the
+    window, and the rl_games normalisers are on, so their state counts too."""
+    cfg = PPOConfig(horizon=8, minibatch_size=32, ppo_epochs=2, actor_hidden=[32],
+                    critic_hidden=[32], normalize_value=True, normalize_reward=True)
+
+    def build(seed):
+        task = make_task(name, num_envs=4, seed=seed, max_episode_steps=10)
+        return PPOTrainer(task, builtin_reward("human", task), cfg, seed=seed)
+
+    a = build(0)
+    a.learn(3)
+    path = tmp_path / "resume.pt"
+    torch.save(a.resume_state(), path)
+    snapshot = a.resume_state()
+    expected = a.learn(4)
+    b = build(5)
+    b.load_resume_state(torch.load(path, weights_only=False))
+    got = b.learn(4)
+    assert [r.epoch for r in got] == [3, 4, 5, 6] and got[-1].frames == 7 * 32
+    assert any(r.episode_length == r.episode_length for r in expected)  # episodes ended
+    assert _same_records(expected, got)
+    _equal_states(a.state_dict(), b.state_dict())
+    c = build(6)  # the state in memory is a snapshot: training on did not change it
+    c.load_resume_state(snapshot)
+    assert _same_records(expected, c.learn(4))
+
+
+def test_a_resume_state_of_another_task_is_refused():
+    a, b = _trainer(name="ant"), _trainer(name="humanoid")
+    with pytest.raises(ValueError, match="carried step|HumanoidTask|AntTask"):
+        b.load_resume_state(a.resume_state())

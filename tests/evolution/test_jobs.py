@@ -1,0 +1,166 @@
+"""A job's checkpoint: a job killed in its final training phase continues exactly where it was."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+import torch
+
+from roska.config import MethodConfig, PPOConfig, TaskConfig
+from roska.envs.card import task_card
+from roska.evolution.jobs import (
+    CHECKPOINT,
+    CheckpointMismatch,
+    SearchPlan,
+    TrainJob,
+    job_fingerprint,
+    load_checkpoint,
+    run_job,
+    truncate_csv_scalars,
+)
+from roska.records import RewardSpec
+
+PPO = PPOConfig(horizon=8, minibatch_size=32, ppo_epochs=2, actor_hidden=[32], critic_hidden=[32])
+TIMINGS = ("collect_s", "update_s", "wall_s")
+
+
+def _job(out: Path, **kw) -> TrainJob:
+    base = dict(
+        key="j", task=TaskConfig(name="ant", kwargs={"max_episode_steps": 12}), ppo=PPO,
+        num_envs=4, mujoco_threads=1, reward=RewardSpec("builtin", "human"), seed=7, epochs=6,
+        out_dir=str(out), logger="csv", torch_threads=1,
+    )
+    return TrainJob(**{**base, **kw})
+
+
+class Killed(BaseException):
+    """What a SIGKILL looks like to the code after it: nothing more runs."""
+
+
+def _killed_after(n: int):
+    seen = []
+
+    def progress(epoch_s: float) -> None:
+        seen.append(epoch_s)
+        if len(seen) == n:  # after epoch n's scalars are logged, before its checkpoint
+            raise Killed
+
+    return progress
+
+
+def _records(result) -> list[str]:
+    return [json.dumps({k: v for k, v in r.items() if k not in TIMINGS}) for r in result.records]
+
+
+def _scalars(out: Path) -> dict[str, str]:
+    root = out / "logs" / "scalars"
+    return {str(f.relative_to(root)): f.read_text() for f in sorted(root.rglob("*.csv"))
+            if f.stem not in TIMINGS}
+
+
+def _state_equal(a: Path, b: Path) -> None:
+    sa, sb = torch.load(a, weights_only=False), torch.load(b, weights_only=False)
+    for part in ("actor", "critic", "obs_norm"):
+        assert sa[part].keys() == sb[part].keys()
+        for k in sa[part]:
+            assert torch.equal(sa[part][k], sb[part][k]), (part, k)
+    assert sa["frames"] == sb["frames"] and sa["lr"] == sb["lr"]
+
+
+def test_a_job_killed_after_a_checkpoint_continues_bit_for_bit(tmp_path):
+    whole = run_job(_job(tmp_path / "whole"))  # no checkpoints
+    job = _job(tmp_path / "cut", checkpoint_s=1e-9)  # one after every epoch
+    with pytest.raises(Killed):
+        run_job(job, _killed_after(4))
+    ckpt = load_checkpoint(job)
+    assert len(ckpt["phase"]) == 3  # epoch 4 was logged, not checkpointed
+    assert (tmp_path / "cut" / "logs" / "scalars" / "task_score.csv").read_text().count("\n") == 4
+    resumed = run_job(job)
+    assert resumed.status == "ok" and resumed.epochs == whole.epochs == 6
+    assert resumed.frames == whole.frames
+    assert _records(resumed) == _records(whole)
+    _state_equal(Path(resumed.state_path), Path(whole.state_path))
+    assert _scalars(tmp_path / "cut") == _scalars(tmp_path / "whole")  # the 4th line once
+    assert not (tmp_path / "cut" / CHECKPOINT).exists()  # the result supersedes it
+
+
+def test_a_search_job_killed_in_its_final_phase_keeps_its_search(tmp_path):
+    start = run_job(_job(tmp_path / "start", epochs=2))
+    card = task_card("ant", {"max_episode_steps": 12})
+    method = MethodConfig(name="roska", search="uniform", uniform_points=2)
+    search = SearchPlan(method=method, epochs=1, init_seed=3)
+    kw = dict(start_state=start.state_path, search=search, card=card, epochs=4)
+    whole = run_job(_job(tmp_path / "whole", **kw))
+    job = _job(tmp_path / "cut", checkpoint_s=1e-9, **kw)
+    n_search = whole.search.trials[0].epochs * len(whole.search.trials)
+    with pytest.raises(Killed):
+        run_job(job, _killed_after(n_search + 3))
+    assert len(load_checkpoint(job)["phase"]) == 2
+    resumed = run_job(job)
+    def search(r):
+        return {k: v for k, v in r.search.to_json().items() if k != "overhead_s"}
+
+    assert search(resumed) == search(whole) and len(whole.search.trials) == 2
+    assert (resumed.epochs, resumed.frames) == (whole.epochs, whole.frames)
+    assert _records(resumed) == _records(whole)
+    _state_equal(Path(resumed.state_path), Path(whole.state_path))
+
+
+def test_a_checkpoint_of_another_job_or_a_damaged_one_is_refused(tmp_path):
+    job = _job(tmp_path / "j", checkpoint_s=1e-9)
+    with pytest.raises(Killed):
+        run_job(job, _killed_after(3))
+    assert load_checkpoint(job) is not None
+    # where it writes and its threads are not what it trains: the same fingerprint
+    assert job_fingerprint(dataclasses.replace(job, out_dir="elsewhere", torch_threads=2,
+                                               mujoco_threads=4, logger="none")) == \
+        job_fingerprint(job)
+    with pytest.raises(CheckpointMismatch, match="another job"):
+        load_checkpoint(dataclasses.replace(job, seed=8))
+    path = tmp_path / "j" / CHECKPOINT
+    path.write_bytes(path.read_bytes()[:100])
+    with pytest.raises(CheckpointMismatch, match="does not load"):
+        load_checkpoint(job)
+    # in the job itself: a failure of the run, not of the candidate (retried on resume)
+    res = run_job(job)
+    assert res.status == "failed" and res.fault == "infrastructure" and "does not load" in res.reason
+
+
+def test_truncating_csv_scalars_drops_later_steps_and_half_lines(tmp_path):
+    f = tmp_path / "logs" / "scalars" / "terms" / "x.csv"
+    f.parent.mkdir(parents=True)
+    f.write_text("32,1.0\n64,2.0\n96,3.0\n128,4")
+    truncate_csv_scalars(tmp_path, 64)
+    assert f.read_text() == "32,1.0\n64,2.0\n"
+    f.write_text("32,1.0\n64,2.0\n96,3")
+    truncate_csv_scalars(tmp_path, 96)
+    assert f.read_text() == "32,1.0\n64,2.0\n"
+    truncate_csv_scalars(tmp_path / "none", 0)  # no logs: nothing to do
+
+
+def _tb_steps(out: Path, tag: str) -> tuple[list[int], list[list[int]]]:
+    """The steps TensorBoard shows for ``tag``, and those each event file holds."""
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    run = out / "tb"
+    per_file = []
+    for f in sorted(run.glob("events.*"), key=lambda f: f.stat().st_mtime_ns):
+        acc = EventAccumulator(str(f))
+        acc.Reload()
+        per_file.append([e.step for e in acc.Scalars(tag)])
+    shown = EventAccumulator(str(run))
+    shown.Reload()
+    return [e.step for e in shown.Scalars(tag)], per_file
+
+
+def test_tensorboard_drops_the_killed_attempts_steps_after_the_checkpoint(tmp_path):
+    job = _job(tmp_path / "cut", checkpoint_s=1e-9, logger="tensorboard")
+    with pytest.raises(Killed):
+        run_job(job, _killed_after(4))
+    run_job(job)
+    shown, per_file = _tb_steps(tmp_path / "cut", "task_score")
+    assert per_file[0] == [32, 64, 96, 128]  # the killed attempt logged epoch 4 ...
+    assert shown == [32, 64, 96, 128, 160, 192]  # ... which TensorBoard shows once
