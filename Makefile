@@ -48,6 +48,7 @@ bench: $(VENV)/.bench
 	$(PY) benchmarks/ppo_throughput.py
 	$(PY) benchmarks/update_threads.py
 	$(PY) benchmarks/coevolution_overhead.py --scale small --override scale.rounds=2 --override scale.samples=3
+	$(PY) benchmarks/checkpoint_cost.py --task humanoid
 
 clean:
 	rm -rf outputs multirun benchmarks/out
