@@ -436,26 +436,32 @@ class BatchedTask:
         ``physics`` is every copy's full MuJoCo integration state ``[N, nstate]`` (positions,
         velocities, controls, the solver's warm start, mocap bodies, ...); ``rngs`` the state of
         each copy's reset generator; ``attrs`` every tensor, writable array, number and ``None``
-        the task holds (its reward-input fields, episode counters and statistics, constants),
-        except views of the physics and MuJoCo's outputs, which follow from the physics on the
-        next step. Tensors are saved together, so views among them stay views.
+        the task holds, and lists, tuples and string-keyed dicts of them (its reward-input
+        fields, episode counters and statistics, constants), except views of the physics and
+        MuJoCo's outputs, which follow from the physics on the next step; a task of your own
+        keeps its history in such attributes. Tensors are saved together, so views among them
+        stay views.
 
         A task loaded with :meth:`load_state_dict` into a fresh instance of the same
         configuration steps exactly as this one would have: the same observations, scores and
         resets, bit for bit.
         """
         physics = self.batch.state
-        attrs: dict[str, Any] = {}
-        for name, value in vars(self).items():
-            if name in self._unsaved:
-                continue
-            if isinstance(value, torch.Tensor):
-                attrs[name] = value
-            elif isinstance(value, np.ndarray):
-                if value.flags.writeable and not np.shares_memory(value, physics):
-                    attrs[name] = value.copy()
-            elif value is None or isinstance(value, (bool, int, float, np.integer, np.floating)):
-                attrs[name] = value
+
+        def plain(value: Any) -> bool:
+            if isinstance(value, torch.Tensor) or value is None:
+                return True
+            if isinstance(value, np.ndarray):  # not a view of the physics, not an output
+                return value.flags.writeable and not np.shares_memory(value, physics)
+            if isinstance(value, (bool, int, float, str, np.integer, np.floating)):
+                return True
+            if isinstance(value, (list, tuple)):
+                return all(plain(v) for v in value)
+            if isinstance(value, dict):
+                return all(isinstance(k, str) and plain(v) for k, v in value.items())
+            return False
+
+        attrs = {n: v for n, v in vars(self).items() if n not in self._unsaved and plain(v)}
         return {
             "task": type(self).__name__,
             "num_envs": self.num_envs,

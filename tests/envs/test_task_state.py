@@ -71,3 +71,26 @@ def test_the_loaded_task_still_detects_a_divergence() -> None:
     assert (b._warn_count == b._bad_warning_count()).all()
     b._qvel[0, :] = 1e6  # beyond max_qvel after the step
     assert bool(b.step(torch.zeros(N, b.action_dim)).unstable[0])
+
+
+def test_a_tasks_own_history_in_plain_containers_is_saved_too() -> None:
+    """A task of your own keeping history in a dict and a list of tensors: carried over."""
+    from roska.envs.locomotion import AntTask
+
+    class Counting(AntTask):
+        def step(self, actions, human_reward=True):
+            out = super().step(actions, human_reward)
+            self.history["score_sum"] = self.history["score_sum"] + out.task_score
+            self.recent = [*self.recent[-2:], out.task_score.clone()]
+            return out
+
+        def _init_fields(self):
+            super()._init_fields()
+            self.history, self.recent = {"score_sum": torch.zeros(self.num_envs)}, []
+
+    a = Counting(num_envs=N, max_episode_steps=T)
+    _run(a, _actions(a, K, 0))
+    b = Counting(num_envs=N, max_episode_steps=T)
+    b.load_state_dict(pickle.loads(pickle.dumps(a.state_dict())))
+    assert torch.equal(a.history["score_sum"], b.history["score_sum"])
+    assert len(b.recent) == 3 and all(torch.equal(x, y) for x, y in zip(a.recent, b.recent, strict=True))
