@@ -91,7 +91,9 @@ def test_workers_die_with_the_run(tmp_path):
     worker = int(parent.stdout.readline())
     parent.kill()
     parent.wait()
-    deadline = time.monotonic() + 20
+    # the worker sets PR_SET_PDEATHSIG after its imports: on a loaded machine (two study runs
+    # and the test suite on 2 cores) that took over 20 s
+    deadline = time.monotonic() + 90
     while time.monotonic() < deadline:
         try:
             os.kill(worker, 0)
