@@ -1,0 +1,38 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 4, "sample": 3, "origin": "refine", "terms": [{"name": "progress", "transform": "tanh", "weight": 0.07949, "temperature": 4.648}, {"name": "action_cost", "transform": "exp", "weight": 0.1086, "temperature": 0.4837}, {"name": "spin", "transform": "exp", "weight": 0.05354, "temperature": 0.8408}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    ang_velocity: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.07949
+    progress_temperature = 4.648
+    progress = progress_weight * torch.tanh(progress_raw / progress_temperature)
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.1086
+    action_cost_temperature = 0.4837
+    action_cost = action_cost_weight * torch.exp(-action_cost_raw / action_cost_temperature)
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.05354
+    spin_temperature = 0.8408
+    spin = spin_weight * torch.exp(-spin_raw / spin_temperature)
+
+    total = progress
+    total = total + action_cost
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "action_cost": action_cost,
+        "spin": spin,
+    }
+    return total, terms
