@@ -447,6 +447,18 @@ class BatchedTask:
         resets, bit for bit.
         """
         physics = self.batch.state
+        return {
+            "task": type(self).__name__,
+            "num_envs": self.num_envs,
+            "physics": physics.copy(),
+            "rngs": [g.bit_generator.state for g in self._rngs],
+            # one deepcopy of all tensors: views of one another stay views of the copies
+            "attrs": copy.deepcopy(self._saved_attrs()),
+        }
+
+    def _saved_attrs(self) -> dict[str, Any]:
+        """The attributes :meth:`state_dict` saves (the live objects, not copies)."""
+        physics = self.batch.state
 
         def plain(value: Any) -> bool:
             if isinstance(value, torch.Tensor) or value is None:
@@ -461,15 +473,7 @@ class BatchedTask:
                 return all(isinstance(k, str) and plain(v) for k, v in value.items())
             return False
 
-        attrs = {n: v for n, v in vars(self).items() if n not in self._unsaved and plain(v)}
-        return {
-            "task": type(self).__name__,
-            "num_envs": self.num_envs,
-            "physics": physics.copy(),
-            "rngs": [g.bit_generator.state for g in self._rngs],
-            # one deepcopy of all tensors: views of one another stay views of the copies
-            "attrs": copy.deepcopy(attrs),
-        }
+        return {n: v for n, v in vars(self).items() if n not in self._unsaved and plain(v)}
 
     def load_state_dict(self, state: Mapping[str, Any]) -> None:
         """Continue from a :meth:`state_dict` of a task of the same class and configuration.
@@ -490,7 +494,7 @@ class BatchedTask:
                 f"{where} has physics of shape {physics.shape}, this model's is "
                 f"{self.batch.state.shape} (another robot or model parameters?)"
             )
-        mine = self.state_dict()["attrs"]
+        mine = self._saved_attrs()
         attrs = dict(state["attrs"])
         if sorted(attrs) != sorted(mine):
             diff = sorted(set(attrs) ^ set(mine))
