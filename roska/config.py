@@ -606,10 +606,11 @@ class ExecutorConfig:
             memory, split between the workers).
         stall_timeout_s: a job that finishes no epoch for this long is stopped (a hang) ...
         stall_factor: ... or for this many median epoch times, whichever is longer.
-        checkpoint_s: a job's final training phase writes a checkpoint every this many seconds
-            (0: none); a run resumed after a kill continues each unfinished job from its
-            checkpoint, exactly as it would have trained on (the same epochs, bit for bit),
-            so a kill costs at most this long of one job's training.
+        checkpoint_s: a training job writes a checkpoint every this many seconds (0: none):
+            in its alpha search after a trial, in its final phase after an epoch; a run
+            resumed after a kill continues each unfinished job from its checkpoint, exactly
+            as it would have trained on (the same trials and epochs, bit for bit), so a kill
+            costs at most this long of one job's training (plus the alpha trial it was in).
     """
 
     kind: str = "isolated"

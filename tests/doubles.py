@@ -34,6 +34,33 @@ class KilledAfter(InProcessExecutor):
         return out
 
 
+class KilledInSearch(InProcessExecutor):
+    """The run is killed (``KeyboardInterrupt``) in its first alpha-search job, after ``n``
+    of the epochs that job trains (its trials' and its final phase's); the jobs before it
+    finish."""
+
+    def __init__(self, n):
+        self.n = n
+
+    def map(self, jobs):
+        from roska.evolution.jobs import run_job
+
+        results = []
+        for job in jobs:
+            if job.search is None:
+                results.append(run_job(job))
+                continue
+            seen = []
+
+            def progress(epoch_s, seen=seen):
+                seen.append(epoch_s)
+                if len(seen) == self.n:
+                    raise KeyboardInterrupt("killed")
+
+            results.append(run_job(job, progress))
+        return results
+
+
 class KilledInJob(InProcessExecutor):
     """The run is killed (``KeyboardInterrupt``) while its first job trains, after ``n`` of
     its epochs (their scalars logged: a kill between two checkpoints)."""

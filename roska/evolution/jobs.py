@@ -4,9 +4,10 @@ A :class:`TrainJob` is plain data (configs, a reward given by name or by its che
 path of a start state, the task's sizes), so it can run in this process, a process pool or a Ray
 worker, and its result does not depend on where: every job is seeded by its own ``seed``.
 Results are written next to the job (``result.json`` + ``state.pt``), which is also what makes a
-killed run resumable: a job whose result exists is loaded, not run again, and a job killed in
-its final training phase continues from its last checkpoint (:data:`CHECKPOINT`, every
-``checkpoint_s`` seconds), training the epochs it had left exactly as it would have.
+killed run resumable: a job whose result exists is loaded, not run again, and a killed job
+continues from its last checkpoint (:data:`CHECKPOINT`, every ``checkpoint_s`` seconds): in its
+final training phase it trains the epochs it had left exactly as it would have, in its alpha
+search it replays the trials it had finished and trains the rest.
 
 A reward is loaded once per job, from the :class:`~roska.records.RewardCheck` the orchestrator
 wrote when it checked it (hashes verified, the saved TorchScript function loaded): no static
@@ -18,6 +19,8 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import logging
+import math
 import os
 import time
 from collections.abc import Callable
@@ -29,12 +32,15 @@ import torch
 from roska.config import MethodConfig, PPOConfig, TaskConfig
 from roska.envs import task_class
 from roska.envs.card import TaskCard
-from roska.evolution.policy import evolve_policy, fresh_init_state
+from roska.evolution.policy import TrainedPolicy, evolve_policy, fresh_init_state
+from roska.evolution.search import EvalResult, Evaluate
 from roska.records import JobResult, RewardSpec, SearchRecord
 from roska.reward.builtin import builtin_reward
 from roska.reward.pipeline import load_checked_reward
 from roska.rl.loggers import make_logger_for
 from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed, torch_threads
+
+log = logging.getLogger(__name__)
 
 
 @dataclasses.dataclass
@@ -72,9 +78,10 @@ class TrainJob:
             final training phase, under ``out_dir``.
         reward_max_step_ms: the reward's time limit per env step (``reward.max_step_ms``;
             0: none).
-        checkpoint_s: while the job's final training phase runs, a checkpoint
-            (:data:`CHECKPOINT`) is written every this many seconds (0: none); a job started
-            again in the same directory continues from it (:func:`run_job`).
+        checkpoint_s: while the job trains (its alpha search, after a trial; its final
+            phase, after an epoch), a checkpoint (:data:`CHECKPOINT`) is written every this
+            many seconds (0: none); a job started again in the same directory continues from
+            it (:func:`run_job`).
     """
 
     key: str
@@ -99,6 +106,9 @@ class TrainJob:
 CHECKPOINT = "checkpoint.pt"
 #: version of the checkpoint's layout
 CHECKPOINT_FORMAT = 1
+#: ``stage`` of a checkpoint written during a job's alpha search (one of its final training
+#: phase has no ``stage``)
+SEARCH_STAGE = "search"
 #: TrainJob fields that do not change what a job trains (where it writes, how it logs, the
 #: threads: MuJoCo simulates each copy alike on any number; torch may round some kernels
 #: differently, so a job resumed under another executor's thread count continues with it),
@@ -253,6 +263,10 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
     try:
         code_reward = _code_reward(job)
         resumed = load_checkpoint(job)
+        searched = None  # a checkpoint of the alpha search's trials
+        if resumed is not None and resumed.get("stage") == SEARCH_STAGE:
+            searched, resumed = resumed, None
+        since = None  # when the last checkpoint was written (None: now)
 
         def make_trainer(logger: Any = None) -> PPOTrainer:
             # task_class imports task.module first: a worker process starts without your task
@@ -289,14 +303,26 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
                 init = fresh_init_state(
                     job.card.observation_dim, job.card.action_dim, job.ppo, plan.init_seed
                 )
-                res = evolve_policy(
-                    plan.method.make_search(job.seed),
-                    make_trainer,
-                    start,
-                    init,
-                    plan.epochs,
-                    plan.method.score_window or None,
-                )
+
+                def search(trials: _SearchCheckpointer) -> Any:
+                    return evolve_policy(
+                        plan.method.make_search(job.seed),
+                        make_trainer,
+                        start,
+                        init,
+                        plan.epochs,
+                        plan.method.score_window or None,
+                        around=trials,
+                    )
+
+                trials = _SearchCheckpointer(job, searched)
+                try:
+                    res = search(trials)
+                except _ReplayMismatch as err:  # e.g. resumed under another torch thread count
+                    log.warning("job %s: %s; searching again from its first trial", job.key, err)
+                    trials = _SearchCheckpointer(job, None)
+                    res = search(trials)
+                since = trials.last
                 search_rec = SearchRecord.from_json(res.to_dict())
                 epochs, frames = res.total_epochs, res.total_frames
                 records = [r.to_dict() for r in res.best_state.records]
@@ -305,7 +331,7 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
             if start is not None:
                 trainer.load_state_dict(start)
         fpe = trainer.frames_per_epoch
-        saver = _Checkpointer(job, trainer, search_rec, records, epochs, frames, phase)
+        saver = _Checkpointer(job, trainer, search_rec, records, epochs, frames, phase, since)
         try:
             recs = trainer.learn(job.epochs - len(phase), callback=saver)
             failed = None
@@ -348,7 +374,7 @@ class _Checkpointer:
 
     def __init__(self, job: TrainJob, trainer: PPOTrainer, search: SearchRecord | None,
                  records: list[dict[str, Any]], epochs: int, frames: int,
-                 phase: list[dict[str, Any]]) -> None:
+                 phase: list[dict[str, Any]], since: float | None = None) -> None:
         self.job, self.trainer = job, trainer
         self.head = {
             "format": CHECKPOINT_FORMAT,
@@ -359,7 +385,7 @@ class _Checkpointer:
             "frames": frames,
         }
         self.phase = list(phase)
-        self.last = time.monotonic()
+        self.last = time.monotonic() if since is None else since
 
     def __call__(self, rec: EpochRecord) -> None:
         self.phase.append(rec.to_dict())
@@ -371,5 +397,74 @@ class _Checkpointer:
         tmp = path.with_suffix(".tmp")
         torch.save({**self.head, "phase": self.phase, "log_step": self.trainer.frames,
                     "trainer": self.trainer.resume_state()}, tmp)
+        os.replace(tmp, path)
+        self.last = time.monotonic()
+
+
+class _ReplayMismatch(RuntimeError):
+    """The search proposed another alpha than the checkpoint's attempt at the same trial."""
+
+
+class _SearchCheckpointer:
+    """The alpha search's objective, wrapped (:func:`~roska.evolution.policy.evolve_policy`'s
+    ``around``): every ``job.checkpoint_s`` seconds, a checkpoint of the trials so far.
+
+    A search is deterministic given its trials (SC-BO seeds each proposal by its step, uniform
+    and fixed alphas are a list) and a trial given its alpha (each trains a fresh trainer of the
+    job's seed), so a resumed search is the killed one replayed: the trials the checkpoint holds
+    are answered from it, in order, without training, and the search goes on from the first
+    trial it lacks. A search keeps the trained state of its best trial only, so the checkpoint
+    holds the best trial's state and records beside every trial's score and budget.
+
+    Args:
+        job: the search job.
+        done: a checkpoint of this job's search (``stage`` :data:`SEARCH_STAGE`), or ``None``.
+    """
+
+    def __init__(self, job: TrainJob, done: dict[str, Any] | None) -> None:
+        self.job = job
+        self.trials: list[dict[str, Any]] = [] if done is None else list(done["trials"])
+        self.best: int | None = None if done is None else done["best"]
+        self.best_policy: dict[str, Any] | None = None if done is None else done["best_policy"]
+        self.asked = 0
+        self.last = time.monotonic()
+
+    def __call__(self, evaluate: Evaluate) -> Evaluate:
+        def objective(alpha: float) -> EvalResult:
+            i, self.asked = self.asked, self.asked + 1
+            if i < len(self.trials):
+                t = self.trials[i]
+                if t["alpha"] != alpha:
+                    raise _ReplayMismatch(
+                        f"its search proposed alpha {alpha!r} at trial {i}, the checkpoint's "
+                        f"attempt {t['alpha']!r}"
+                    )
+                policy = None
+                if i == self.best:
+                    recs = [EpochRecord(**r) for r in self.best_policy["records"]]
+                    policy = TrainedPolicy(self.best_policy["state"], recs)
+                return EvalResult(t["score"], t["epochs"], t["frames"], policy)
+            res = evaluate(alpha)
+            self._add(alpha, res)
+            return res
+
+        return objective
+
+    def _add(self, alpha: float, res: EvalResult) -> None:
+        score = float(res.score)
+        self.trials.append({"alpha": alpha, "score": score, "epochs": int(res.epochs),
+                            "frames": int(res.frames)})
+        # the search's own rule (highest finite score, the first on ties)
+        if math.isfinite(score) and (self.best is None or score > self.trials[self.best]["score"]):
+            self.best = len(self.trials) - 1
+            self.best_policy = {"state": res.state.state,
+                                "records": [r.to_dict() for r in res.state.records]}
+        if self.job.checkpoint_s <= 0 or time.monotonic() - self.last < self.job.checkpoint_s:
+            return
+        path = checkpoint_path(self.job)
+        tmp = path.with_suffix(".tmp")
+        torch.save({"format": CHECKPOINT_FORMAT, "job": job_fingerprint(self.job),
+                    "stage": SEARCH_STAGE, "trials": self.trials, "best": self.best,
+                    "best_policy": self.best_policy}, tmp)
         os.replace(tmp, path)
         self.last = time.monotonic()

@@ -51,7 +51,13 @@ from roska.envs import make_task
 from roska.envs.card import TaskCard, task_card
 from roska.evolution.clock import RunClock
 from roska.evolution.executors import Executor, InProcessExecutor
-from roska.evolution.jobs import CheckpointMismatch, SearchPlan, TrainJob, load_checkpoint
+from roska.evolution.jobs import (
+    SEARCH_STAGE,
+    CheckpointMismatch,
+    SearchPlan,
+    TrainJob,
+    load_checkpoint,
+)
 from roska.llm.base import Reply
 from roska.llm.factory import make_designer
 from roska.llm.prompts import design_request
@@ -373,6 +379,9 @@ class CoEvolution:
                 if ckpt is None:
                     why = ("an earlier attempt stopped before its result and before its first "
                            "checkpoint")
+                elif ckpt.get("stage") == SEARCH_STAGE:
+                    log.info("job %s: continuing from its checkpoint after %d trials of its "
+                             "alpha search", job.key, len(ckpt["trials"]))
                 else:
                     log.info("job %s: continuing from its checkpoint after epoch %d of %d",
                              job.key, len(ckpt["phase"]), job.epochs)

@@ -15,7 +15,7 @@ import torch
 
 from roska.config import PPOConfig
 from roska.evolution.fusion import fuse_policy_state
-from roska.evolution.search import AlphaSearch, EvalResult, SearchResult
+from roska.evolution.search import AlphaSearch, EvalResult, Evaluate, SearchResult
 from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed, build_actor_critic
 
 TrainerFactory = Callable[[], PPOTrainer]
@@ -107,6 +107,7 @@ def evolve_policy(
     init: dict[str, Any],
     epochs_bo: int,
     score_window: int | None = None,
+    around: Callable[[Evaluate], Evaluate] | None = None,
 ) -> SearchResult:
     """Search the fusion ratio for one candidate reward (Eq. 9).
 
@@ -118,10 +119,13 @@ def evolve_policy(
         init: ``theta_0`` (:func:`fresh_init_state`).
         epochs_bo: T_BO, epochs per evaluation.
         score_window: epochs averaged into ``s(alpha)``; default a quarter of T_BO.
+        around: wraps the objective before the search gets it (a job's checkpoint of its
+            trials, :mod:`roska.evolution.jobs`); ``None``: the objective itself.
 
     Returns:
         The search result; ``best_state`` is the :class:`TrainedPolicy` of the best alpha,
         from which training continues (the paper's +T_post epochs).
     """
     window = score_window if score_window is not None else max(1, epochs_bo // 4)
-    return search.run(make_evaluate(make_trainer, best, init, epochs_bo, window))
+    evaluate = make_evaluate(make_trainer, best, init, epochs_bo, window)
+    return search.run(evaluate if around is None else around(evaluate))

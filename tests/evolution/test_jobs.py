@@ -1,4 +1,5 @@
-"""A job's checkpoint: a job killed in its final training phase continues exactly where it was."""
+"""A job's checkpoint: a killed job continues exactly where it was, in its final training phase
+or in its alpha search."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from roska.config import MethodConfig, PPOConfig, TaskConfig
 from roska.envs.card import task_card
 from roska.evolution.jobs import (
     CHECKPOINT,
+    SEARCH_STAGE,
     CheckpointMismatch,
     SearchPlan,
     TrainJob,
@@ -105,6 +107,88 @@ def test_a_search_job_killed_in_its_final_phase_keeps_its_search(tmp_path):
 
     assert search(resumed) == search(whole) and len(whole.search.trials) == 2
     assert (resumed.epochs, resumed.frames) == (whole.epochs, whole.frames)
+    assert _records(resumed) == _records(whole)
+    _state_equal(Path(resumed.state_path), Path(whole.state_path))
+
+
+def _search_jobs(tmp_path: Path, method: MethodConfig, epochs_bo: int = 2):
+    start = run_job(_job(tmp_path / "start", epochs=2))
+    card = task_card("ant", {"max_episode_steps": 12})
+    search = SearchPlan(method=method, epochs=epochs_bo, init_seed=3)
+    kw = dict(start_state=start.state_path, search=search, card=card, epochs=3)
+    return _job(tmp_path / "whole", **kw), _job(tmp_path / "cut", checkpoint_s=1e-9, **kw)
+
+
+def _search(result) -> dict:
+    return {k: v for k, v in result.search.to_json().items() if k != "overhead_s"}
+
+
+def _counting(seen: list):
+    return lambda epoch_s: seen.append(epoch_s)
+
+
+@pytest.mark.parametrize("method", [
+    MethodConfig(name="roska", search="uniform", uniform_points=3),
+    MethodConfig(name="roska", search="scbo", initial_points=[0.0, 1.0], bo_evaluations=3),
+], ids=["uniform", "scbo"])
+def test_a_job_killed_in_its_alpha_search_replays_its_finished_trials(tmp_path, method):
+    whole_job, job = _search_jobs(tmp_path, method)
+    whole = run_job(whole_job)
+    assert [t.epochs for t in whole.search.trials] == [2, 2, 2]
+    with pytest.raises(Killed):  # in trial 2's first epoch: trials 0 and 1 are in the checkpoint
+        run_job(job, _killed_after(5))
+    ckpt = load_checkpoint(job)
+    assert ckpt["stage"] == SEARCH_STAGE and len(ckpt["trials"]) == 2
+    assert [t["alpha"] for t in ckpt["trials"]] == [t.alpha for t in whole.search.trials[:2]]
+    trained = []
+    resumed = run_job(job, _counting(trained))
+    assert len(trained) == 2 + 3  # trial 2 and the final phase; trials 0 and 1 were replayed
+    assert _search(resumed) == _search(whole)
+    assert (resumed.epochs, resumed.frames) == (whole.epochs, whole.frames)
+    assert _records(resumed) == _records(whole)  # the best trial's records, then the phase's
+    _state_equal(Path(resumed.state_path), Path(whole.state_path))
+    assert not (tmp_path / "cut" / CHECKPOINT).exists()
+
+
+def test_a_job_killed_between_its_search_and_its_first_phase_checkpoint_keeps_the_best_trial(
+    tmp_path,
+):
+    whole_job, job = _search_jobs(tmp_path, MethodConfig(name="roska", search="uniform",
+                                                         uniform_points=2))
+    whole = run_job(whole_job)
+    with pytest.raises(Killed):  # the final phase's first epoch, before its checkpoint
+        run_job(job, _killed_after(2 + 2 + 1))
+    ckpt = load_checkpoint(job)
+    assert ckpt["stage"] == SEARCH_STAGE and len(ckpt["trials"]) == 2
+    trained = []
+    resumed = run_job(job, _counting(trained))
+    assert len(trained) == 3  # only the final phase: the best trial's state came from the file
+    assert _search(resumed) == _search(whole)
+    assert _records(resumed) == _records(whole)
+    _state_equal(Path(resumed.state_path), Path(whole.state_path))
+
+
+def test_a_search_that_proposes_another_alpha_than_its_checkpoint_searches_again(
+    tmp_path, caplog,
+):
+    whole_job, job = _search_jobs(tmp_path, MethodConfig(name="roska", search="uniform",
+                                                         uniform_points=3))
+    whole = run_job(whole_job)
+    with pytest.raises(Killed):
+        run_job(job, _killed_after(5))
+    path = tmp_path / "cut" / CHECKPOINT
+    ckpt = torch.load(path, weights_only=False)
+    ckpt["trials"][1]["alpha"] = 0.25  # what another attempt's search could have proposed
+    ckpt["trials"][1]["score"] = 1e9  # and its best: a replay of it would win the search
+    ckpt["best"] = 1
+    torch.save(ckpt, path)
+    trained = []
+    with caplog.at_level("WARNING", logger="roska.evolution.jobs"):
+        resumed = run_job(job, _counting(trained))
+    assert "proposed alpha 0.5 at trial 1, the checkpoint's attempt 0.25" in caplog.text
+    assert "searching again from its first trial" in caplog.text
+    assert len(trained) == 3 * 2 + 3
+    assert _search(resumed) == _search(whole)
     assert _records(resumed) == _records(whole)
     _state_equal(Path(resumed.state_path), Path(whole.state_path))
 

@@ -6,7 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from doubles import KilledAfter, KilledInJob, ScriptedDesigner  # noqa: F401 - re-exported to the tests
+from doubles import KilledAfter, KilledInJob, KilledInSearch, ScriptedDesigner  # noqa: F401 - re-exported to the tests
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 

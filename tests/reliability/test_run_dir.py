@@ -18,6 +18,7 @@ from rundir_helpers import (
     ROOT,
     KilledAfter,
     KilledInJob,
+    KilledInSearch,
     ScriptedDesigner,
     cfg_for,
     comparable,
@@ -256,6 +257,29 @@ def test_a_run_killed_inside_its_one_job_continues_it_from_its_checkpoint(tmp_pa
     assert "was written by another job" in caplog.text
     assert (d / "retried" / f"{key}.0" / "checkpoint.pt").is_file()
     assert JobResult.load(d / "jobs" / key / "result.json").epochs == 4
+
+
+def test_a_run_killed_in_an_alpha_search_replays_the_trials_it_finished(tmp_path, caplog):
+    """ROSKA killed in batch 1's SC-BO job, in the first epoch of its third trial: resumed,
+    the job replays trials 0 and 1 from its checkpoint and trains the rest; the run's records
+    are the uninterrupted run's."""
+    cfg = cfg_for(*ROSKA, "executor.checkpoint_s=1e-9")
+    whole = CoEvolution(cfg, tmp_path / "whole").run()
+    d = tmp_path / "a"
+    (key,) = [p.parent.name for p in sorted((tmp_path / "whole" / "jobs").glob("*/result.json"))
+              if JobResult.load(p).search is not None]
+    search = JobResult.load(tmp_path / "whole" / "jobs" / key / "result.json").search
+    assert key.startswith("b01_") and len(search.trials) == 3
+    per_trial = search.trials[0].epochs
+    with pytest.raises(KeyboardInterrupt):
+        CoEvolution(cfg, d, executor=KilledInSearch(2 * per_trial + 1)).run()
+    assert (d / "jobs" / key / "checkpoint.pt").is_file()
+    caplog.set_level("INFO")
+    resumed = CoEvolution(cfg, d).run()
+    assert f"job {key}: continuing from its checkpoint after 2 trials of its alpha search" \
+        in caplog.text
+    assert comparable(resumed, d) == comparable(whole, tmp_path / "whole")
+    assert not (d / "retried").exists()
 
 
 def test_a_state_damaged_while_the_run_uses_it_is_a_clear_error(tmp_path, monkeypatch):
