@@ -501,6 +501,10 @@ def test_results_section_numbers_tables_and_figures(cpu, tmp_path):
             "| no paired seeds |") in res
     assert "| ant | roska − sparse_seq(epochs=sequential) | +1.80 ± 2.24 (n=3) | " in res
     assert "| humanoid | roska − eureka | +1.00 (n=1, anecdotal) | one seed, no interval |" in res
+    # the control against Eureka: roska_frozen's MTS is roska's, 0.5 above Eureka's each seed
+    assert ("| ant | roska_frozen − eureka | +0.50 ± 0.00 (n=3) | roska_frozen higher | — "
+            "| no paired seeds |") in res
+    assert "humanoid | roska_frozen − eureka" not in res  # no roska_frozen run there
     # findings, in words, with their numbers (no-difference outcomes included)
     assert ("- ant: ROSKA − Eureka MTS +0.50 ± 0.00 (n=3): ROSKA higher; held-out evaluation "
             "0.00 ± 2.48 (n=3): not distinguishable.") in res

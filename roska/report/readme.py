@@ -51,6 +51,9 @@ SCORES: tuple[tuple[str, Score], ...] = (
 )
 #: Rows ROSKA is compared with first (then every budget-matched baseline present).
 REFERENCES = ("eureka", "roska_frozen")
+#: Other paired comparisons, after ROSKA's: its control without reward revisions against
+#: Eureka (what policy evolution gains without the designer's revisions).
+CONTROLS = (("roska_frozen", "eureka"),)
 #: Names of rows in sentences.
 DISPLAY = {"roska": "ROSKA", "eureka": "Eureka"}
 #: Table 2's rows besides the fixed ratios, with what they search.
@@ -114,12 +117,13 @@ def paired(
 
 def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
     """The paired comparisons of one task: ROSKA minus Eureka, roska_frozen, each matched
-    baseline (those of ``methods``, in table order)."""
-    if "roska" not in methods:
-        return []
-    refs = [m for m in REFERENCES if m in methods]
-    refs += [m for m in order_methods(methods) if is_matched_baseline(m)]
-    return [("roska", ref) for ref in refs]
+    baseline (those of ``methods``, in table order), then :data:`CONTROLS`."""
+    pairs = []
+    if "roska" in methods:
+        refs = [m for m in REFERENCES if m in methods]
+        refs += [m for m in order_methods(methods) if is_matched_baseline(m)]
+        pairs = [("roska", ref) for ref in refs]
+    return pairs + [(a, b) for a, b in CONTROLS if a in methods and b in methods]
 
 
 def _score_table(
@@ -339,7 +343,8 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
                 "",
                 "ROSKA minus Eureka, minus its control without reward revisions "
                 "(`roska_frozen`: where the gain comes from) and minus each budget-matched "
-                "baseline, per task.",
+                "baseline, per task; then `roska_frozen` minus Eureka (what the policy "
+                "evolution gains without the designer's revisions).",
                 "",
                 *table,
                 "",
