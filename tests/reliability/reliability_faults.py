@@ -21,6 +21,11 @@ def run_faulty(job, progress):
     if kind == "hang":
         progress(0.01)  # one epoch, then nothing
         time.sleep(3600)
+    if kind == "busy":  # says it is in the job, then neither reads its pipe nor returns
+        os.makedirs(job.out_dir, exist_ok=True)
+        with open(os.path.join(job.out_dir, "busy"), "w") as f:
+            f.write(str(os.getpid()))
+        time.sleep(3600)
     if kind == "alloc":
         blocks = []
         for _ in range(1000):  # 1 GiB at a time until the ceiling stops it

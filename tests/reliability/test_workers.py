@@ -73,27 +73,34 @@ def test_an_error_outside_the_job_is_an_infrastructure_fault(tmp_path, pool):
 
 
 def test_workers_die_with_the_run(tmp_path):
-    """A worker's parent killed with -9 takes the worker with it (PR_SET_PDEATHSIG)."""
+    """A worker's parent killed with -9 takes the worker with it (PR_SET_PDEATHSIG), while
+    the worker is in a job: it reads nothing from its pipe then, so the pipe's end does not
+    stop it, only the signal does."""
+    import pickle
     import subprocess
     import sys
 
+    job = tmp_path / "job.pkl"
+    job.write_bytes(pickle.dumps(_job(tmp_path, "busy_a")))
     code = (
-        "import sys, time\n"
+        "import pickle, sys\n"
         f"sys.path.insert(0, {os.path.dirname(__file__)!r})\n"
         "from roska.evolution.workers import WorkerPoolExecutor\n"
         "from reliability_faults import run_faulty\n"
         "ex = WorkerPoolExecutor(workers=1, run=run_faulty)\n"
-        "ex._pool.append(ex._spawn())\n"
-        "print(ex._pool[0].proc.pid, flush=True)\n"
-        "time.sleep(600)\n"
+        f"ex.map([pickle.loads(open({str(job)!r}, 'rb').read())])\n"
     )
-    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    worker = int(parent.stdout.readline())
+    parent = subprocess.Popen([sys.executable, "-c", code])
+    busy = tmp_path / "busy_a" / "busy"
+    deadline = time.monotonic() + 120  # the worker's imports take ~20 s on a loaded machine
+    while not busy.is_file() or not busy.read_text():
+        assert parent.poll() is None, "the run ended before its worker took the job"
+        assert time.monotonic() < deadline, "the worker never started its job"
+        time.sleep(0.2)
+    worker = int(busy.read_text())
     parent.kill()
     parent.wait()
-    # the worker sets PR_SET_PDEATHSIG after its imports: on a loaded machine (two study runs
-    # and the test suite on 2 cores) that took over 20 s
-    deadline = time.monotonic() + 90
+    deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
         try:
             os.kill(worker, 0)
