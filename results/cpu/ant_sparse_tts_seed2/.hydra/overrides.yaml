@@ -1,0 +1,5 @@
+- seed=2
+- task=ant
+- method=sparse_tts
+- +study=cpu
+- results_dir=/work/main/results/cpu
