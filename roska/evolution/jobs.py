@@ -102,7 +102,8 @@ class TrainJob:
     checkpoint_s: float = 0.0
 
 
-#: a job's checkpoint of its final training phase, in its directory (removed when it finishes)
+#: a job's checkpoint (of its alpha search or its final training phase), in its directory (removed
+#: when it finishes)
 CHECKPOINT = "checkpoint.pt"
 #: version of the checkpoint's layout
 CHECKPOINT_FORMAT = 1
