@@ -394,12 +394,18 @@ class _Checkpointer:
             return  # none asked for, or the phase is over: the result follows
         if time.monotonic() - self.last < self.job.checkpoint_s:
             return
-        path = checkpoint_path(self.job)
-        tmp = path.with_suffix(".tmp")
-        torch.save({**self.head, "phase": self.phase, "log_step": self.trainer.frames,
-                    "trainer": self.trainer.resume_state()}, tmp)
-        os.replace(tmp, path)
+        _write_checkpoint(self.job, {**self.head, "phase": self.phase,
+                                     "log_step": self.trainer.frames,
+                                     "trainer": self.trainer.resume_state()})
         self.last = time.monotonic()
+
+
+def _write_checkpoint(job: TrainJob, ckpt: dict[str, Any]) -> None:
+    """Write ``job``'s checkpoint whole or not at all (a kill mid-write keeps the last one)."""
+    path = checkpoint_path(job)
+    tmp = path.with_suffix(".tmp")
+    torch.save(ckpt, tmp)
+    os.replace(tmp, path)
 
 
 class _ReplayMismatch(RuntimeError):
@@ -462,10 +468,7 @@ class _SearchCheckpointer:
                                 "records": [r.to_dict() for r in res.state.records]}
         if self.job.checkpoint_s <= 0 or time.monotonic() - self.last < self.job.checkpoint_s:
             return
-        path = checkpoint_path(self.job)
-        tmp = path.with_suffix(".tmp")
-        torch.save({"format": CHECKPOINT_FORMAT, "job": job_fingerprint(self.job),
-                    "stage": SEARCH_STAGE, "trials": self.trials, "best": self.best,
-                    "best_policy": self.best_policy}, tmp)
-        os.replace(tmp, path)
+        _write_checkpoint(self.job, {"format": CHECKPOINT_FORMAT, "job": job_fingerprint(self.job),
+                                     "stage": SEARCH_STAGE, "trials": self.trials,
+                                     "best": self.best, "best_policy": self.best_policy})
         self.last = time.monotonic()
