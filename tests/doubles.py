@@ -34,6 +34,19 @@ class KilledAfter(InProcessExecutor):
         return out
 
 
+def _killed_after(n):
+    """A training progress callback that kills the run (``KeyboardInterrupt``) at its
+    ``n``-th epoch."""
+    seen = []
+
+    def progress(epoch_s):
+        seen.append(epoch_s)
+        if len(seen) == n:
+            raise KeyboardInterrupt("killed")
+
+    return progress
+
+
 class KilledInSearch(InProcessExecutor):
     """The run is killed (``KeyboardInterrupt``) in its first alpha-search job, after ``n``
     of the epochs that job trains (its trials' and its final phase's); the jobs before it
@@ -45,20 +58,10 @@ class KilledInSearch(InProcessExecutor):
     def map(self, jobs):
         from roska.evolution.jobs import run_job
 
-        results = []
-        for job in jobs:
-            if job.search is None:
-                results.append(run_job(job))
-                continue
-            seen = []
-
-            def progress(epoch_s, seen=seen):
-                seen.append(epoch_s)
-                if len(seen) == self.n:
-                    raise KeyboardInterrupt("killed")
-
-            results.append(run_job(job, progress))
-        return results
+        return [
+            run_job(job) if job.search is None else run_job(job, _killed_after(self.n))
+            for job in jobs
+        ]
 
 
 class KilledInJob(InProcessExecutor):
@@ -71,11 +74,4 @@ class KilledInJob(InProcessExecutor):
     def map(self, jobs):
         from roska.evolution.jobs import run_job
 
-        seen = []
-
-        def progress(epoch_s):
-            seen.append(epoch_s)
-            if len(seen) == self.n:
-                raise KeyboardInterrupt("killed")
-
-        return [run_job(jobs[0], progress)]
+        return [run_job(jobs[0], _killed_after(self.n))]
