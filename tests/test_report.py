@@ -499,6 +499,16 @@ def test_results_section_numbers_tables_and_figures(cpu, tmp_path):
             "| not distinguishable |") in res
     assert ("| ant | roska − roska_frozen | 0.00 ± 0.00 (n=3) | not distinguishable | — "
             "| no paired seeds |") in res
+    # every fixed ratio, by its alpha (roska 1, 2 on seeds 0, 1; alpha 0: 1, 2; alpha 1: 2, 3),
+    # before the matched baselines
+    assert ("| ant | roska − roska_fixed(alpha=0) | 0.00 ± 0.00 (n=2, anecdotal) "
+            "| not distinguishable | — | no paired seeds |") in res
+    assert "| ant | roska − roska_fixed(alpha=1) | -1.00 ± 0.00 (n=2, anecdotal) | ROSKA lower |" in res
+    assert "| ant | roska − roska_fixed(alpha=0.5) | +0.75 (n=1, anecdotal) | one seed" in res
+    order = [r.split(" | ")[1] for r in res.splitlines() if r.startswith("| ant | roska −")]
+    assert order == ["roska − eureka", "roska − roska_frozen", "roska − roska_fixed(alpha=0)",
+                     "roska − roska_fixed(alpha=0.5)", "roska − roska_fixed(alpha=1)",
+                     "roska − sparse_seq(epochs=sequential)"]
     assert "| ant | roska − sparse_seq(epochs=sequential) | +1.80 ± 2.24 (n=3) | " in res
     assert "| humanoid | roska − eureka | +1.00 (n=1, anecdotal) | one seed, no interval |" in res
     # the control against Eureka: roska_frozen's MTS is roska's, 0.5 above Eureka's each seed

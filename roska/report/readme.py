@@ -49,8 +49,12 @@ SCORES: tuple[tuple[str, Score], ...] = (
     ("MTS", lambda r: r.mts),
     ("held-out evaluation", lambda r: r.eval_score),
 )
-#: Rows ROSKA is compared with first (then every budget-matched baseline present).
+#: Rows ROSKA is compared with first (then every fixed-ratio row and every budget-matched
+#: baseline present).
 REFERENCES = ("eureka", "roska_frozen")
+#: Method rows whose every variant (one per ``method.alpha``) ROSKA is compared with, after
+#: :data:`REFERENCES`: its fusion ratio fixed instead of searched (Table 2).
+ABLATIONS = ("roska_fixed",)
 #: Other paired comparisons, after ROSKA's: its control without reward revisions against
 #: Eureka (what policy evolution gains without the designer's revisions).
 CONTROLS = (("roska_frozen", "eureka"),)
@@ -116,11 +120,13 @@ def paired(
 
 
 def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
-    """The paired comparisons of one task: ROSKA minus Eureka, roska_frozen, each matched
-    baseline (those of ``methods``, in table order), then :data:`CONTROLS`."""
+    """The paired comparisons of one task: ROSKA minus Eureka, roska_frozen, each fixed-ratio
+    variant and each matched baseline (those of ``methods``, in table order), then
+    :data:`CONTROLS`."""
     pairs = []
     if "roska" in methods:
         refs = [m for m in REFERENCES if m in methods]
+        refs += [m for m in order_methods(methods) if base_method(m) in ABLATIONS]
         refs += [m for m in order_methods(methods) if is_matched_baseline(m)]
         pairs = [("roska", ref) for ref in refs]
     return pairs + [(a, b) for a, b in CONTROLS if a in methods and b in methods]
