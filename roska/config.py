@@ -727,6 +727,17 @@ class Config:
                "must be a run directory or auto, got an empty string")
 
 
+def row_dir_name(name: str, search: str, alpha: float) -> str:
+    """A method row's part of a run directory's name (the ``roska_row`` resolver of the
+    study's ``hydra.sweep.subdir``): its name, and a fixed search's alpha, so that the rows
+    of Table 2 (``method=roska_fixed method.alpha=0,0.5,1``) get a directory each.
+
+    >>> row_dir_name("roska_fixed", "fixed", 1.0), row_dir_name("roska", "scbo", 0.5)
+    ('roska_fixed_alpha1', 'roska')
+    """
+    return f"{name}_alpha{float(alpha):g}" if search == "fixed" else name
+
+
 def register_configs() -> None:
     """Put the schemas into Hydra's ConfigStore (``roska_schema`` heads ``conf/config.yaml``)."""
     cs = ConfigStore.instance()

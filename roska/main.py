@@ -27,7 +27,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from roska.config import Config, ConfigError, register_configs, to_dataclass
+from roska.config import Config, ConfigError, register_configs, row_dir_name, to_dataclass
 from roska.envs import task_card, task_class
 from roska.evolution.executors import make_executor
 from roska.evolution.orchestrator import CoEvolution, RoundFailed
@@ -205,6 +205,8 @@ register_configs()
 # value per process, and Hydra copies its resolver cache into every job of a sweep
 OmegaConf.register_new_resolver("roska_unique", lambda: secrets.token_hex(3), use_cache=True,
                                 replace=True)
+# a method row's part of the study's run directory names (conf/study/cpu.yaml)
+OmegaConf.register_new_resolver("roska_row", row_dir_name, replace=True)
 
 if __name__ == "__main__":
     main()

@@ -54,6 +54,19 @@ def test_the_study_grid_is_two_tasks_by_nine_methods_by_three_seeds_on_joblib():
         to_dataclass(_compose(f"method={m}", "task=humanoid"))
 
 
+@pytest.mark.parametrize("overrides, name", [
+    (["method=roska", "seed=2"], "ant_roska_seed2"),
+    (["method=sparse_tts", "task=humanoid"], "humanoid_sparse_tts_seed0"),
+    (["method=roska_fixed", "method.alpha=1"], "ant_roska_fixed_alpha1_seed0"),
+    (["method=roska_fixed", "method.alpha=0.5"], "ant_roska_fixed_alpha0.5_seed0"),
+    (["method=roska_fixed", "method.alpha=0"], "ant_roska_fixed_alpha0_seed0"),
+])
+def test_each_run_of_the_study_has_its_own_directory(overrides, name):
+    # Table 2's rows share a method name: their alpha tells their directories apart
+    cfg = _compose("task=ant", "seed=0", *overrides, hydra=True)
+    assert cfg.hydra.sweep.subdir == name
+
+
 @pytest.mark.parametrize("task, t_eureka", [("ant", 300), ("humanoid", 150)])
 def test_each_task_gets_its_budget_with_the_papers_ratios_between_phases(task, t_eureka):
     cfg = to_dataclass(_compose(f"task={task}"))
