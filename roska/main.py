@@ -16,6 +16,8 @@ overrides that do not change the experiment, and a finished run's resume reports
 from __future__ import annotations
 
 import logging
+import multiprocessing as mp
+import os
 import secrets
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -34,7 +36,7 @@ from roska.evolution.orchestrator import CoEvolution, RoundFailed
 from roska.evolution.workers import WorkerLimits
 from roska.llm.base import LLMError
 from roska.llm.factory import make_designer
-from roska.procs import fix_torch_threads
+from roska.procs import die_with_parent, fix_torch_threads
 from roska.publish import publish, published_summary
 from roska.records import CorruptRecord, RecordError, Summary
 from roska.rl.loggers import close_logger, make_logger_for
@@ -180,8 +182,28 @@ class RunFailedError(RuntimeError):
 REPORTED = (ConfigError, RecordError, RoundFailed, LLMError)
 
 
+def stop_with_launcher() -> bool:
+    """Make a job that a launcher runs in a worker process stop with the launcher's process.
+
+    Hydra's joblib launcher trains each job in a loky worker, which goes on with its job when
+    only the Hydra process is stopped (a ``kill``, a scheduler's SIGTERM to the PID it
+    started): the run stopped by the user would train on, holding its directory's lock. A job
+    in a child that :mod:`multiprocessing` started gets ``PR_SET_PDEATHSIG`` instead (its
+    training workers have theirs), so it ends with its launcher, as the basic launcher's jobs
+    do; a checkpoint or record is never half written (each is renamed into place).
+
+    Returns:
+        Whether this process is such a worker and the kernel took the request.
+    """
+    launcher = mp.parent_process()
+    if launcher is None or launcher.pid != os.getppid():
+        return False
+    return die_with_parent(launcher.pid)
+
+
 @hydra.main(config_path="../conf", config_name="config", version_base="1.3")
 def main(dcfg: DictConfig) -> float:
+    stop_with_launcher()
     try:
         cfg, run_dir, resumed = resolve(dcfg)
         s = run(cfg, run_dir, resumed)

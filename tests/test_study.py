@@ -187,6 +187,54 @@ def test_one_failing_job_of_a_joblib_sweep_leaves_the_others_running(tmp_path):
     assert len(done) == 1 and Summary.load(done[0]).status == "finished"
 
 
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_a_sweeps_job_stops_with_the_sweeps_process(tmp_path):
+    """SIGTERM to the Hydra process alone (a ``kill``, a scheduler's) stops the joblib worker
+    training its job; before, the worker trained on, holding the run's lock."""
+    import signal
+    import time
+
+    run_dir = tmp_path / "runs" / "ant_human_seed0"
+    cmd = [sys.executable, "-m", "roska.main", "+study=cpu", "hydra.launcher.n_jobs=2",
+           "task=ant", "method=human", "seed=0", "scale=small", f"hydra.sweep.dir={run_dir.parent}",
+           f"results_dir={tmp_path / 'results'}"]
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
+    sweep = subprocess.Popen(cmd, cwd=tmp_path, env=env, start_new_session=True,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 180  # imports and the worker's start on a loaded machine
+        worker = None
+        while worker is None:
+            assert sweep.poll() is None, "the sweep ended before its job started"
+            assert time.monotonic() < deadline, "the job never took its run's lock"
+            time.sleep(0.5)
+            try:
+                worker = json.loads((run_dir / ".lock").read_text())["pid"]
+            except (OSError, ValueError, KeyError):
+                worker = None
+        assert worker != sweep.pid  # the job trains in a worker of the launcher
+        time.sleep(2)  # into its training
+        sweep.send_signal(signal.SIGTERM)
+        sweep.wait(timeout=60)
+        deadline = time.monotonic() + 30
+        while _alive(worker):
+            assert time.monotonic() < deadline, "the job's worker outlived the sweep's process"
+            time.sleep(0.2)
+        assert not (run_dir / "summary.json").exists()  # stopped, not finished
+    finally:
+        try:
+            os.killpg(sweep.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 def test_resume_must_not_be_empty():
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         dcfg = compose(config_name="config", overrides=["resume=''"])
