@@ -1,0 +1,6 @@
+- seed=0
+- task=ant
+- method=roska_fixed
+- +study=cpu
+- method.alpha=1
+- results_dir=/work/main/results/cpu

@@ -1,0 +1,36 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 3, "sample": 2, "origin": "refine", "terms": [{"name": "progress", "transform": "tanh", "weight": 0.02227, "temperature": 2.613}, {"name": "upright", "transform": "linear", "weight": 0.08198, "temperature": null}, {"name": "action_cost", "transform": "linear", "weight": 0.005636, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    up_proj: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.02227
+    progress_temperature = 2.613
+    progress = progress_weight * torch.tanh(progress_raw / progress_temperature)
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.08198
+    upright = upright_weight * upright_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.005636
+    action_cost = -action_cost_weight * action_cost_raw
+
+    total = progress
+    total = total + upright
+    total = total + action_cost
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "upright": upright,
+        "action_cost": action_cost,
+    }
+    return total, terms

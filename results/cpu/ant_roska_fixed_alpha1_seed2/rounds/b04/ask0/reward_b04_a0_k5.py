@@ -1,0 +1,29 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 4, "sample": 5, "origin": "refine", "terms": [{"name": "progress", "transform": "tanh", "weight": 0.04159, "temperature": 3.521}, {"name": "spin", "transform": "exp", "weight": 0.1436, "temperature": 4.107}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    ang_velocity: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.04159
+    progress_temperature = 3.521
+    progress = progress_weight * torch.tanh(progress_raw / progress_temperature)
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.1436
+    spin_temperature = 4.107
+    spin = spin_weight * torch.exp(-spin_raw / spin_temperature)
+
+    total = progress
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "spin": spin,
+    }
+    return total, terms

@@ -1,0 +1,6 @@
+- seed=1
+- task=humanoid
+- method=roska_fixed
+- +study=cpu
+- method.alpha=0
+- results_dir=/work/main/results/cpu
