@@ -275,6 +275,25 @@ def test_report_tables_hns_diffs_and_plots(sweep, tmp_path):
     assert not list(out.glob("alpha_*eureka*"))
 
 
+def test_a_fixed_ratio_has_its_search_table_and_no_plot(tmp_path):
+    """One alpha per candidate is nothing to plot (48 single points at scale=cpu)."""
+    root = tmp_path / "runs"
+    run = _CoRun(root, "roska_fixed", 0)
+    run.batch(0, [(0, 1.0, _records(_ramp(10, 1.0)), 10, None)])
+    one = _search(2.5, gp=False)
+    one["trials"] = [dict(one["trials"][0], alpha=1.0, score=2.5, kind="fixed")]
+    one.update(best_alpha=1.0, total_epochs=5, total_frames=5 * FPE)
+    run.batch(1, [(0, 2.0, _records(_ramp(10, 2.5)), 10, one)])
+    run.finish(20, eval_score=2.0, sequential=20)
+    out = tmp_path / "rep"
+    md = build_report([root], out).read_text()
+    alpha = md[md.index("## Fusion-ratio searches"):md.index("## Reward evolution")]
+    assert "### ant_roska_fixed_smoke_s0, batch 1" in alpha
+    assert "| reward_b01_a0_k0 | ok | 1 | fixed | 1.000 | 2.50 | no | 5 |" in alpha
+    assert "![alpha trials]" not in alpha
+    assert not list(out.glob("alpha_*.png"))
+
+
 def test_curve_follows_jobs_in_execution_order(sweep):
     runs, _ = find_runs([sweep])
     roska = next(r for r in runs if r.label == "ant_roska_smoke_s0")

@@ -464,7 +464,8 @@ def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
         "trial's last epochs; hollow circles: initial design, filled markers: chosen by the "
         "acquisition, numbered in evaluation order), the GP posterior mean ± 2 std of the latent "
         "function on the grid when the search fitted one, and the best alpha (star). Uniform "
-        "and fixed searches show points only.",
+        "searches show points only; a batch whose candidates tried one alpha each (a fixed "
+        "ratio) has its table and no plot.",
         "",
     ]
     any_search = False
@@ -477,9 +478,11 @@ def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
                 continue
             any_search = True
             b = entry.batch
-            name = f"alpha_{r.label}_b{b:02d}.png"
-            plot_alpha_trials(f"{r.label}: batch {b}", cands, out / name)
-            lines += [f"### {r.label}, batch {b}", "", f"![alpha trials]({name})", ""]
+            lines += [f"### {r.label}, batch {b}", ""]
+            if any(len(c.search.trials) > 1 for c in cands):
+                name = f"alpha_{r.label}_b{b:02d}.png"
+                plot_alpha_trials(f"{r.label}: batch {b}", cands, out / name)
+                lines += [f"![alpha trials]({name})", ""]
             rows = []
             for c in cands:
                 s = c.search
