@@ -1,7 +1,23 @@
-"""Test doubles shared by the orchestrator and reliability tests (``tests/`` is on sys.path)."""
+"""Test doubles and helpers shared by the orchestrator, study and reliability tests
+(``tests/`` is on sys.path)."""
+
+import os
+import time
 
 from roska.evolution.executors import InProcessExecutor
 from roska.llm.base import Reply
+
+
+def gone_within(pid, seconds):
+    """Whether process ``pid`` has ended within ``seconds`` (polled)."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
 
 
 class ScriptedDesigner:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from doubles import gone_within
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -187,14 +188,6 @@ def test_one_failing_job_of_a_joblib_sweep_leaves_the_others_running(tmp_path):
     assert len(done) == 1 and Summary.load(done[0]).status == "finished"
 
 
-def _alive(pid):
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    return True
-
-
 def test_a_sweeps_job_stops_with_the_sweeps_process(tmp_path):
     """SIGTERM to the Hydra process alone (a ``kill``, a scheduler's) stops the joblib worker
     training its job; before, the worker trained on, holding the run's lock."""
@@ -223,10 +216,7 @@ def test_a_sweeps_job_stops_with_the_sweeps_process(tmp_path):
         time.sleep(2)  # into its training
         sweep.send_signal(signal.SIGTERM)
         sweep.wait(timeout=60)
-        deadline = time.monotonic() + 30
-        while _alive(worker):
-            assert time.monotonic() < deadline, "the job's worker outlived the sweep's process"
-            time.sleep(0.2)
+        assert gone_within(worker, 30), "the job's worker outlived the sweep's process"
         assert not (run_dir / "summary.json").exists()  # stopped, not finished
     finally:
         try:

@@ -6,6 +6,7 @@ import sys
 import time
 
 import pytest
+from doubles import gone_within
 
 CODE = """
 import time
@@ -36,12 +37,6 @@ def test_a_dry_run_child_dies_with_a_killed_run():
     parent.kill()
     parent.wait()
     child = kids[0]
-    deadline = time.monotonic() + 10
-    while time.monotonic() < deadline:
-        try:
-            os.kill(child, 0)
-        except ProcessLookupError:
-            return
-        time.sleep(0.1)
-    os.kill(child, 9)
-    pytest.fail("the dry-run child outlived its parent")
+    if not gone_within(child, 10):
+        os.kill(child, 9)
+        pytest.fail("the dry-run child outlived its parent")

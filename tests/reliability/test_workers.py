@@ -5,6 +5,7 @@ import os
 import time
 
 import pytest
+from doubles import gone_within
 from reliability_faults import run_faulty
 
 from roska.config import PPOConfig, TaskConfig
@@ -100,14 +101,7 @@ def test_workers_die_with_the_run(tmp_path):
     worker = int(busy.read_text())
     parent.kill()
     parent.wait()
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        try:
-            os.kill(worker, 0)
-        except ProcessLookupError:
-            break
-        time.sleep(0.2)
-    else:
+    if not gone_within(worker, 30):
         os.kill(worker, 9)
         pytest.fail("the worker outlived its parent")
 
