@@ -52,9 +52,9 @@ SCORES: tuple[tuple[str, Score], ...] = (
 #: Rows ROSKA is compared with first (then every fixed-ratio row and every budget-matched
 #: baseline present).
 REFERENCES = ("eureka", "roska_frozen")
-#: Method rows whose every variant (one per ``method.alpha``) ROSKA is compared with, after
-#: :data:`REFERENCES`: its fusion ratio fixed instead of searched (Table 2).
-ABLATIONS = ("roska_fixed",)
+#: Rows whose fusion ratio is fixed instead of searched, a variant per ``method.alpha``: Table
+#: 2's rows, and ROSKA is compared with each after :data:`REFERENCES`.
+FIXED_RATIO_ROWS = ("roska_fixed",)
 #: Other paired comparisons, after ROSKA's: its control without reward revisions against
 #: Eureka (what policy evolution gains without the designer's revisions).
 CONTROLS = (("roska_frozen", "eureka"),)
@@ -126,7 +126,7 @@ def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
     pairs = []
     if "roska" in methods:
         refs = [m for m in REFERENCES if m in methods]
-        refs += [m for m in order_methods(methods) if base_method(m) in ABLATIONS]
+        refs += [m for m in order_methods(methods) if base_method(m) in FIXED_RATIO_ROWS]
         refs += [m for m in order_methods(methods) if is_matched_baseline(m)]
         pairs = [("roska", ref) for ref in refs]
     return pairs + [(a, b) for a, b in CONTROLS if a in methods and b in methods]
@@ -173,7 +173,7 @@ def _paired_block(
 
 def _table2(groups: Groups, sub: Sequence[Run], scale: str) -> list[str]:
     methods = order_methods({r.method for r in sub})
-    fixed = [m for m in methods if base_method(m) == "roska_fixed"]
+    fixed = [m for m in methods if base_method(m) in FIXED_RATIO_ROWS]
     if not fixed:
         return []
     rows = [(m, m) for m in fixed] + [(m, shown) for m, shown in TABLE2_OTHERS if m in methods]
