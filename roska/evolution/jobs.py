@@ -39,6 +39,7 @@ from roska.reward.builtin import builtin_reward
 from roska.reward.pipeline import load_checked_reward
 from roska.rl.loggers import make_logger_for
 from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed, torch_threads
+from roska.torch_state import clean_torch_state
 
 log = logging.getLogger(__name__)
 
@@ -214,7 +215,11 @@ def load_result(job: TrainJob) -> JobResult | None:
 def run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> JobResult:
     """Run ``job`` (or load its stored result) and return its result.
 
-    The whole job runs with ``job.torch_threads`` intra-op threads (0: as the process has it):
+    The job starts from torch's default global state (grad mode on, float32, no anomaly
+    detection or deterministic algorithms, the RNG seeded from ``job.seed``:
+    :func:`roska.torch_state.clean_torch_state`), whatever an earlier job in the same worker
+    left, and leaves it at the defaults. The whole job runs with ``job.torch_threads`` intra-op
+    threads (0: as the process has it):
     some of torch's CPU kernels round differently with another thread count, so bitwise equal
     results across executors need the same count (the process pool uses 1).
 
@@ -226,7 +231,7 @@ def run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> J
     done = load_result(job)
     if done is not None:
         return done
-    with torch_threads(job.torch_threads):
+    with torch_threads(job.torch_threads), clean_torch_state(job.seed):
         return _run_job(job, progress)
 
 

@@ -93,15 +93,22 @@ def _parser() -> argparse.ArgumentParser:
 def check(args: argparse.Namespace) -> int:
     from roska.reward.errors import RewardError
     from roska.reward.pipeline import reward_from_reply, reward_from_source, sample_reward_state
+    from roska.reward.sandbox import decode_source
 
     if args.file == "-":
-        text, filename = sys.stdin.read(), ""
+        data, filename = sys.stdin.buffer.read(), ""
     else:
         path = Path(args.file)
         if not path.is_file():
             print(f"error: no such file: {path}", file=sys.stderr)
             return 2
-        text, filename = path.read_text(encoding="utf-8"), path.name
+        data, filename = path.read_bytes(), path.name
+    try:
+        text = decode_source(data)  # bytes in, strictly UTF-8: no encoding declaration obeyed
+    except RewardError as err:
+        print(f"rejected ({type(err).__name__}, at the {err.stage} step):", file=sys.stderr)
+        print(err.feedback, file=sys.stderr)
+        return 1
     if args.num_envs < 1 or args.steps < 0 or args.timeout <= 0:
         print("error: --num-envs must be >= 1, --steps >= 0 and --timeout > 0", file=sys.stderr)
         return 2
@@ -165,7 +172,7 @@ def check(args: argparse.Namespace) -> int:
         )
         print(_table(reward.report))
         if args.out is not None:
-            print(f"compiled module: {reward.path}")
+            print(f"checked code: {reward.path}")
     return 0
 
 

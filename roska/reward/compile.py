@@ -2,18 +2,21 @@
 
 Compiling
 ---------
-:func:`compile_reward` runs the static checks (:func:`roska.reward.sandbox.check_source`) first,
-then writes the code to a real file ``workdir/<name>.py`` and imports it from there with
-``importlib`` under a unique module name: TorchScript reads a function's source through
-``inspect``, which needs a file. Importing runs the module's top level, which the checks restrict to
-imports, ``def`` statements and constants, so it only binds names. The file differs from the code
-only in that ``@torch.jit.script`` decorator lines are commented out (the compile step applies the
-backend itself; line numbers are kept, so errors point at the LLM's lines). Names from
-:data:`~roska.reward.sandbox.IMPLICIT_NAMES` (``torch``, ``Tuple``...) that the code uses without
-importing are bound in the module before it runs. TorchScript cannot read module-level variables;
-a function that reads a module-level constant is refused before compiling, with the line and the
-fix. The reward function is then compiled by
-:func:`script_function` (``torch.jit.script`` today; the one place to change the backend).
+:func:`compile_reward` runs the static checks (:func:`roska.reward.sandbox.check_source`) on the
+source string, then compiles that same string, never importing it: Python's :func:`compile`
+turns it into a code object (which runs nothing), each top-level ``def``'s own code object
+becomes a function object directly (:func:`functions_of`), and TorchScript's frontend compiles
+the reward function, reading its source (the same string, through :mod:`linecache`) with
+Python's :mod:`ast`, the parser the checks used. No module-level statement, decorator,
+annotation or default of a reward runs as Python, in this process or any other; function bodies
+only ever run as TorchScript. The functions' globals, and so every free name the compiler can
+resolve, are the checked imports (``torch``, ``F = torch.nn.functional``, ``Tensor``...; names
+of :data:`~roska.reward.sandbox.IMPLICIT_NAMES` the code uses without importing them are bound
+too) and the code's own functions. TorchScript cannot read module-level variables; a function
+that reads a module-level constant is refused before compiling, with the line and the fix. The
+compiled graph is then checked against the allowlist of operations (:func:`check_graph`). The
+source is written to ``workdir/<name>.py`` as the record of what was checked (the
+checked-reward record hashes it).
 
 Dry run
 -------
@@ -40,10 +43,8 @@ from __future__ import annotations
 import ast
 import dataclasses
 import faulthandler
-import importlib.machinery
-import importlib.util
+import importlib
 import linecache
-import math
 import os
 import pickle
 import re
@@ -52,33 +53,33 @@ import signal
 import sys
 import threading
 import time
-import typing
+import types
 import uuid
 import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import torch
 
 from roska.procs import die_with_parent, limit_memory
 from roska.reward import errors
+from roska.reward.allowlist import GRAPH_OPS
 from roska.reward.errors import (
     CompileError,
     DryRunError,
     NonFiniteError,
     RewardError,
     RewardTimeoutError,
+    UnsafeCodeError,
 )
 from roska.reward.sandbox import (
     RewardSignature,
     check_source,
-    implicit_names,
-    is_script_decorator,
     module_aliases,
     parse_source,
 )
+from roska.torch_state import RewardStateGuard
 
 if TYPE_CHECKING:
     from roska.envs.base import FieldSpec
@@ -97,9 +98,10 @@ def check_name(name: str) -> None:
         raise ValueError(f"reward name must be a plain file stem ([A-Za-z0-9_.-]), got {name!r}")
 
 
-def script_function(fn: Callable[..., Any]) -> Callable[..., Any]:
-    """Compile ``fn`` with the reward backend (TorchScript); the one place to change it."""
-    return torch.jit.script(fn)
+def script_function(fn: Callable[..., Any], resolve: Callable[[str], Any]) -> Callable[..., Any]:
+    """Compile ``fn`` with the reward backend (TorchScript), resolving free names with
+    ``resolve``; the one place to change the backend."""
+    return torch.jit.script(fn, _rcb=resolve)
 
 
 # -- compiled reward ------------------------------------------------------------------------------
@@ -142,8 +144,8 @@ class CompiledReward:
         name: the candidate's name (also the file stem).
         function_name: the reward function's name in the code.
         arg_names: its parameters, names of the task's reward-input state, in order.
-        source: the code as given to :func:`compile_reward`.
-        path: the module file it was compiled from.
+        source: the code as given to :func:`compile_reward` (the text the checks parsed).
+        path: the file that holds ``source`` (a record of what was checked; never imported).
         fn: the compiled function, ``fn(*args) -> (total [N], {term: [N]})``.
         float_args: parameters that are float fields (a 0-d tensor given for one is converted).
         batched_args: parameters that are batched tensors ``[N, ...]``.
@@ -183,15 +185,6 @@ class CompiledReward:
 
 
 # -- compiling ------------------------------------------------------------------------------------
-class _SourceOnlyLoader(importlib.machinery.SourceFileLoader):
-    """Compiles from the source file every time: no ``__pycache__`` in the run directory, and
-    never a stale ``.pyc`` when a file is rewritten within the same second with the same size."""
-
-    def get_code(self, fullname: str) -> Any:
-        path = self.get_filename(fullname)
-        return self.source_to_code(self.get_data(path), path)
-
-
 def _clean(message: str, path: Path | None, name: str) -> str:
     """A backend message for the feedback: file paths shortened, bounded length."""
     text = message.strip()
@@ -207,20 +200,96 @@ def _first_line_number(text: str) -> int | None:
     return int(m.group(1)) if m else None
 
 
-def prepare_module_source(source: str, tree: ast.Module | None = None) -> str:
-    """``source`` with its ``@torch.jit.script`` decorator lines commented out (same line count)."""
-    tree = tree if tree is not None else parse_source(source)
-    aliases = module_aliases(tree)
-    lines = source.split("\n")
-    for node in ast.walk(tree):
+def _bindings_table(tree: ast.Module) -> dict[str, Any]:
+    """What each checked import (and implicit name) stands for: ``{name: object}``.
+
+    Each object is reached along its allowlisted dotted path (``F`` -> ``torch.nn.functional``,
+    ``Tensor`` -> ``torch.Tensor``). ``__builtins__`` is empty: the functions' globals hold
+    nothing the checks did not resolve.
+    """
+    table: dict[str, Any] = {"__builtins__": {}}
+    for name, path in module_aliases(tree).items():
+        root, *rest = path.split(".")
+        obj: Any = importlib.import_module(root)
+        for part in rest:
+            obj = getattr(obj, part)
+        table[name] = obj
+    return table
+
+
+def functions_of(source: str, tree: ast.Module, name: str) -> dict[str, Callable[..., Any]]:
+    """The top-level functions of checked ``source`` as Python function objects, none run.
+
+    ``source`` is compiled to a code object (which runs nothing) and each ``def``'s own code
+    object is made a function directly, with its literal defaults: no module-level statement,
+    no decorator, no annotation or default expression is ever executed. The functions' globals
+    are :func:`_bindings_table` plus the functions themselves. Their source, for TorchScript's
+    frontend (which parses it with Python's :mod:`ast`, as the checks did), is ``source``
+    itself, registered in :mod:`linecache` under a unique file name (removed again by
+    :func:`compile_reward`).
+    """
+    filename = f"<roska-reward:{name}:{uuid.uuid4().hex[:8]}>"
+    linecache.cache[filename] = (len(source), None, source.splitlines(keepends=True), filename)
+    code = compile(source, filename, "exec", dont_inherit=True)
+    module = f"roska_reward_{re.sub(r'[^0-9A-Za-z_]', '_', name)}_{uuid.uuid4().hex[:8]}"
+    table = _bindings_table(tree)
+    codes = {c.co_name: c for c in code.co_consts if isinstance(c, types.CodeType)}
+    fns: dict[str, Callable[..., Any]] = {}
+    for node in tree.body:
         if not isinstance(node, ast.FunctionDef):
             continue
-        for dec in node.decorator_list:
-            if is_script_decorator(dec, aliases):
-                for ln in range(dec.lineno - 1, (dec.end_lineno or dec.lineno)):
-                    indent = lines[ln][: len(lines[ln]) - len(lines[ln].lstrip())]
-                    lines[ln] = f"{indent}# {lines[ln].strip()}  (applied by roska's compile step)"
-    return "\n".join(lines)
+        defaults = tuple(ast.literal_eval(d) for d in node.args.defaults) or None
+        fn = types.FunctionType(codes[node.name], table, node.name, defaults)
+        kw = {
+            a.arg: ast.literal_eval(d)
+            for a, d in zip(node.args.kwonlyargs, node.args.kw_defaults, strict=True)
+            if d is not None
+        }
+        fn.__kwdefaults__ = kw or None
+        fn.__module__ = module
+        fns[node.name] = fn
+    table.update(fns)
+    return fns
+
+
+def _linecache_file(fn: Any) -> str:
+    return getattr(getattr(fn, "__code__", None), "co_filename", "")
+
+
+def check_graph(fn: Any, name: str = "reward") -> None:
+    """Refuse a compiled function whose graph holds an operation outside the allowlist.
+
+    The second check of what a reward may call, on what the compiler made of it rather than
+    on its text: every node of the function's inlined graph (helpers and library functions
+    such as ``F.normalize`` included, nested blocks of ``if`` and ``for`` included) must be
+    in :data:`~roska.reward.allowlist.GRAPH_OPS`.
+
+    Raises:
+        UnsafeCodeError: naming the operation and, where the graph knows it, the line.
+    """
+    graph = fn.inlined_graph  # held: its nodes are invalid once it is freed
+    blocks = [graph.block()]
+    while blocks:
+        block = blocks.pop()
+        for node in block.nodes():
+            kind = node.kind()
+            if kind not in GRAPH_OPS:
+                where = _first_line_number(_source_range(node))
+                at = f" (line {where})" if where else ""
+                raise UnsafeCodeError(
+                    f"The compiled code of reward {name!r} calls the operation `{kind}`{at}, "
+                    "which is not on the allowlist of what a reward may call "
+                    "(roska.reward.allowlist).",
+                    line=where,
+                )
+            blocks.extend(node.blocks())
+
+
+def _source_range(node: Any) -> str:
+    try:
+        return str(node.sourceRange())
+    except Exception:  # noqa: BLE001 - the line is a courtesy
+        return ""
 
 
 def _check_global_reads(tree: ast.Module) -> None:
@@ -259,45 +328,6 @@ def _check_global_reads(tree: ast.Module) -> None:
                 )
 
 
-def _load_module(path: Path, module_name: str, preset: Mapping[str, Any], name: str) -> ModuleType:
-    loader = _SourceOnlyLoader(module_name, str(path))
-    spec = importlib.util.spec_from_file_location(module_name, path, loader=loader)
-    assert spec is not None
-    module = importlib.util.module_from_spec(spec)
-    module.__dict__.update(preset)
-    sys.modules[module_name] = module
-    try:
-        loader.exec_module(module)
-    except Exception as err:
-        sys.modules.pop(module_name, None)
-        line = None
-        tb = err.__traceback__
-        while tb is not None:
-            if tb.tb_frame.f_code.co_filename == str(path):
-                line = tb.tb_lineno
-            tb = tb.tb_next
-        where = f" at line {line}" if line else ""
-        if isinstance(err, RecursionError):
-            raise CompileError(f"Importing the code failed{where}: {_TOO_DEEP}.", line=line) from None
-        raise CompileError(
-            f"Importing the code failed{where}: {type(err).__name__}: "
-            f"{_clean(str(err), path, name)}",
-            line=line,
-        ) from None
-    return module
-
-
-_IMPLICIT_OBJECTS: dict[str, Any] = {
-    "torch": torch,
-    "math": math,
-    "Tensor": torch.Tensor,
-    "Tuple": typing.Tuple,  # noqa: UP006 - the names LLMs write
-    "Dict": typing.Dict,  # noqa: UP006
-    "List": typing.List,  # noqa: UP006
-    "Optional": typing.Optional,
-}
-
-
 def compile_reward(
     source: str,
     spec: Mapping[str, FieldSpec],
@@ -306,7 +336,7 @@ def compile_reward(
     *,
     function_name: str = "compute_reward",
 ) -> CompiledReward:
-    """Check, write, import and compile reward code.
+    """Check and compile reward code (and write it to ``workdir/<name>.py`` as a record).
 
     Args:
         source: the reward's Python source (as :func:`~roska.reward.extract.extract_code`
@@ -321,8 +351,9 @@ def compile_reward(
 
     Raises:
         RewardSyntaxError, UnsafeCodeError, SignatureError: from the static checks.
-        CompileError: importing the module or compiling the function failed (also on a
-            ``RecursionError`` anywhere in compiling).
+        CompileError: compiling the function failed (also on a ``RecursionError`` anywhere
+            in compiling).
+        UnsafeCodeError: the compiled graph calls an operation outside the allowlist.
         ValueError: ``name`` is not a plain file stem.
     """
     check_name(name)
@@ -346,26 +377,25 @@ def _compile_checked(
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     path = (workdir / f"{name}.py").resolve()
-    path.write_text(prepare_module_source(source, tree), encoding="utf-8")
-    # inspect reads sources through linecache, which may hold an older file of the same name.
-    linecache.cache.pop(str(path), None)
-    module_name = f"roska_reward_{re.sub(r'[^0-9A-Za-z_]', '_', name)}_{uuid.uuid4().hex[:8]}"
-    preset = {n: _IMPLICIT_OBJECTS[n] for n in implicit_names(tree)}
-    module = _load_module(path, module_name, preset, name)
+    path.write_text(source, encoding="utf-8")  # the record of what was checked: never imported
+    pyfns = functions_of(source, tree, name)
+    table = _bindings_table(tree) | pyfns
     try:
-        fn = script_function(getattr(module, sig.function_name))
+        fn = script_function(pyfns[sig.function_name], table.get)
     except RecursionError:  # TorchScript's frontend walks the code recursively
-        sys.modules.pop(module_name, None)
         raise CompileError(
             f"TorchScript could not compile `{sig.function_name}`: {_TOO_DEEP}."
         ) from None
     except Exception as err:
-        sys.modules.pop(module_name, None)
-        text = _clean(str(err), path, name)
+        filename = _linecache_file(pyfns[sig.function_name])
+        msg = _clean(str(err).replace(filename, f"{name}.py"), None, name)
         raise CompileError(
-            f"TorchScript could not compile `{sig.function_name}` ({type(err).__name__}): {text}",
-            line=_first_line_number(text),
+            f"TorchScript could not compile `{sig.function_name}` ({type(err).__name__}): {msg}",
+            line=_first_line_number(msg),
         ) from None
+    finally:
+        linecache.cache.pop(_linecache_file(pyfns[sig.function_name]), None)
+    check_graph(fn, name)
     float_args = frozenset(a for a in sig.arg_names if spec[a].kind == "float")
     batched = frozenset(a for a in sig.arg_names if spec[a].kind == "tensor" and spec[a].batched)
     return CompiledReward(
@@ -486,9 +516,18 @@ def evaluate_reward(
         NonFiniteError: the output holds NaN or inf.
     """
     work = {k: v.clone() if isinstance(v, torch.Tensor) else v for k, v in state.items()}
+    guard = RewardStateGuard()
     t0 = time.perf_counter()
-    out = _call(reward, work, f"a batch of {num_envs} env states")
+    try:
+        out = _call(reward, work, f"a batch of {num_envs} env states")
+    finally:
+        changed = guard.changed()
     elapsed = time.perf_counter() - t0
+    if changed:
+        raise DryRunError(
+            f"The reward changed torch's global state ({changed}): a reward must not change "
+            "global state."
+        )
     total, terms = _checked_output(out, num_envs)
     bad = [_non_finite("the total reward", total)]
     bad += [_non_finite(f"the term '{k}'", v) for k, v in terms.items()]
@@ -512,8 +551,8 @@ def evaluate_reward(
     batched = getattr(reward, "batched_args", None)
     if batched and num_envs >= 2:
         m = num_envs - 1
-        sub = {
-            k: v[:m].clone() if k in batched and isinstance(v, torch.Tensor) else v
+        sub = {  # every tensor cloned, the shared (non-batched) ones too
+            k: (v[:m] if k in batched else v).clone() if isinstance(v, torch.Tensor) else v
             for k, v in state.items()
         }
         try:
@@ -719,6 +758,7 @@ __all__ = [
     "compile_reward",
     "dry_run",
     "evaluate_reward",
-    "prepare_module_source",
+    "check_graph",
+    "functions_of",
     "script_function",
 ]

@@ -26,6 +26,7 @@ from roska.records import DryRunRecord, RewardCheck, sha256_file
 from roska.reward.compile import CompiledReward, check_name, compile_reward, dry_run
 from roska.reward.errors import RewardError
 from roska.reward.extract import extract_code
+from roska.reward.sandbox import read_source
 
 if TYPE_CHECKING:
     from roska.envs.base import BatchedTask, FieldSpec
@@ -159,8 +160,8 @@ def reward_from_source(
     check_name(name)
     workdir = Path(workdir)
     workdir.mkdir(parents=True, exist_ok=True)
-    # Kept whatever happens next (the feedback on a rejected candidate quotes it); it is only
-    # imported by compile_reward, after the static checks, which rewrites it as the module.
+    # Kept whatever happens next (the feedback on a rejected candidate quotes it); compile_reward
+    # writes the same text again once it passed the static checks. It is never imported.
     (workdir / f"{name}.py").write_text(source, encoding="utf-8")
     spec, state, n = _spec_and_state(task, state, num_envs)
     reward = compile_reward(source, spec, workdir, name, function_name=function_name)
@@ -224,7 +225,7 @@ def reward_from_file(
         Others: as :func:`reward_from_source`.
     """
     path = Path(path)
-    source = path.read_text(encoding="utf-8")
+    source = read_source(path)
     name = name or path.stem
     if (Path(workdir) / f"{name}.py").resolve() == path.resolve():
         name = f"{name}_checked"

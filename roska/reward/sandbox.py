@@ -1,49 +1,45 @@
 """Static checks on a reward's source, before any of it runs.
 
-What runs, and when
--------------------
-A candidate's code runs twice: once as Python when its module is imported (only the module's top
-level: imports, ``def`` statements with their annotations and defaults, constant assignments), and
-then as TorchScript, which compiles the function bodies into its own restricted language. Function
-bodies never run as Python. The checks below therefore restrict
+One text, checked and compiled
+------------------------------
+A candidate's code is a string: what the LLM's reply holds, or the bytes of a file decoded
+strictly as UTF-8 (:func:`read_source`). These checks parse that string, and the compile step
+(:mod:`roska.reward.compile`) hands the *same* string, with only its non-function lines blanked,
+to TorchScript's compiler. The code is never imported and never runs as Python, in any process:
+no module-level Python of a reward runs at all, and what TorchScript compiles is exactly what
+was checked. To keep it one text for every reader, :func:`check_text` refuses an encoding
+declaration (PEP 263), a byte-order mark and every control or format character but tab and
+newline, and the token checks refuse non-ASCII names (Python folds them to NFKC, TorchScript
+does not), type comments (TorchScript reads them as annotations) and tabs in indentation.
 
-* the **module level** to ``import``/``from ... import`` of the allowed modules, function
-  definitions, constant assignments (numbers, strings, ``True``/``False``/``None``, tuples of them)
-  and docstrings, so importing the module cannot do anything but bind names; ``def`` annotations
-  must be type expressions and defaults literals, because both are evaluated at import (constants
-  are safe to allow, but TorchScript cannot read module-level variables, so a function that reads
-  one is refused by the compile step, with the line);
-* **everything**, bodies included, to what a reward needs, since TorchScript can reach native code
-  through ``torch.ops``/``torch.classes`` and Python through ``@torch.jit.ignore``:
-
-  - only ``torch``, ``math`` and ``typing`` (and their submodules) may be imported;
-  - no dunder names or attributes (``__class__``, ``__import__``, ``__builtins__``...), and no
-    attribute with a leading underscore at all (``torch._C``, ``x._version``, ``torch._dynamo``):
-    private APIs are where the escape hatches live, and no reward needs one;
-  - no builtins that reach the interpreter or the outside (:data:`FORBIDDEN_BUILTINS`), and no
-    ``print``: a reward runs at every env step, and TorchScript compiles ``print`` into a real
-    output op;
-  - a denylist of torch modules and functions that reach files, processes, the network, native
-    code or global state (:data:`DENIED_TORCH_APIS`, plus any ``torch.set_*``). A denylist (rather
-    than an allowlist of tensor functions) keeps the whole math surface of torch available to the
-    LLM; combined with the no-underscore rule and TorchScript's own refusal of arbitrary Python,
-    what it leaves open is pure tensor computation. Dotted names are followed through the real
-    modules (without running anything), because modules re-export others: ``torch.os`` is
-    :mod:`os` and ``F.torch.load`` is ``torch.load``; every module on the way must be allowed;
-  - no API that reaches memory unchecked, as an attribute of anything (a tensor method or a
-    torch function: :data:`FORBIDDEN_ATTRIBUTES`, :func:`attribute_problem`): raw storage and
-    pointers (``storage``, ``data_ptr``, ``from_file``, ``frombuffer``, dlpack), arbitrary
-    strides (``as_strided*``, ``empty_strided``, ``set_``), in-place resizing (``resize_``...),
-    ``segment_reduce`` (its ``unsafe=True``), and sparse tensors (any name containing
-    ``sparse``: torch builds them without checking their indices, so they can write out of
-    bounds);
-  - no ``class``, ``global``, ``nonlocal``; no decorator but ``@torch.jit.script`` (which the
-    compile step applies itself: it is commented out in the module file);
-  - no ``while`` loops. A vectorised reward never needs one, and an unbounded ``while`` is the
-    easiest way to hang training at every env step. ``for`` loops (over ``range``, lists, dicts)
-    stay allowed; a slow one is caught by the dry run's time bound;
-  - no nesting deeper than :data:`MAX_NESTING` levels (a sum of a hundred terms in one
-    expression): the checks below and TorchScript's compiler walk the code recursively.
+What the code may be
+--------------------
+* **module level**: ``import``/``from ... import`` of allowed names, function definitions,
+  constant assignments (numbers, strings, ``True``/``False``/``None``, tuples of them) and
+  docstrings; each name bound once. TorchScript cannot read module-level variables, so a
+  function that reads a constant is refused by the compile step, with the line;
+* **functions** only at module level, with no decorator but ``@torch.jit.script`` (the compile
+  step applies it itself); parameters annotated with types (:data:`~roska.reward.allowlist.TYPES`,
+  string annotations parsed and checked the same way), literal defaults; bodies of assignments,
+  ``if``, ``for``, ``return``, ``assert``, ``pass``/``break``/``continue`` and expressions. No
+  ``while`` (an unbounded loop would hang training at every env step), ``with``, ``try``,
+  ``class``, ``global``, ``lambda``, nested ``def``, or imports inside functions;
+* **names resolved by scope**, as Python and TorchScript resolve them: a name read in a function
+  is a parameter, a variable of the function, a module-level binding (an import or a
+  function), or an allowed builtin (:data:`~roska.reward.allowlist.BUILTINS`); anything else is
+  undefined and refused. A variable, parameter, loop or comprehension variable may not shadow a
+  module-level name or a builtin, and ``torch``, ``math``, ``Tensor``, ``Tuple``... may not be
+  bound to anything but what they are (``import math as torch`` is refused);
+* **an allowlist of what may be called** (:mod:`roska.reward.allowlist`): a dotted path through
+  a module must be in :data:`~roska.reward.allowlist.PATHS`; an attribute of a value (a tensor,
+  a dict, a list) must be in :data:`~roska.reward.allowlist.ATTRIBUTES`; no ``out=`` or
+  ``generator=`` argument. In-place operations, uninitialised memory, randomness, files,
+  processes, devices, native code and global-state setters are not on the lists. The compile
+  step checks the compiled graph against the same lists
+  (:data:`~roska.reward.allowlist.GRAPH_OPS`);
+* no dunder names and no ``print`` (TorchScript compiles it into a real output op, at every env
+  step); no nesting deeper than :data:`MAX_NESTING` levels (the checks below and TorchScript's
+  compiler walk the code recursively).
 
 The checks themselves never raise anything but a :class:`~roska.reward.errors.RewardError`:
 a ``RecursionError`` or any unexpected exception while checking rejects the candidate, naming it.
@@ -66,174 +62,40 @@ import builtins
 import dataclasses
 import difflib
 import functools
-import importlib
-import inspect
+import io
 import logging
-import sys
+import os
+import re
+import tokenize
+import unicodedata
 from collections.abc import Callable, Iterator, Mapping
-from types import ModuleType
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
+from roska.reward.allowlist import (
+    ATTRIBUTES,
+    BUILTINS,
+    KEYWORDS,
+    MODULES,
+    PASS_THROUGH,
+    PATHS,
+    REASONS,
+    TYPES,
+)
 from roska.reward.errors import RewardError, RewardSyntaxError, SignatureError, UnsafeCodeError
 
 if TYPE_CHECKING:
     from roska.envs.base import FieldSpec
 
-#: top-level modules a reward may import (submodules included, minus the denylist)
-ALLOWED_MODULES: tuple[str, ...] = ("torch", "math", "typing")
-
-#: dotted torch paths a reward may not reach (the path itself and everything below it)
-DENIED_TORCH_APIS: tuple[str, ...] = (
-    # files and serialisation
-    "torch.save",
-    "torch.load",
-    "torch.from_file",
-    "torch.get_file_path",
-    "torch.import_ir_module",  # loads TorchScript from a file or a buffer
-    "torch.import_ir_module_from_buffer",
-    "torch.serialization",
-    "torch.storage",
-    "torch.Storage",
-    "torch.UntypedStorage",
-    "torch.TypedStorage",
-    "torch.package",
-    "torch.hub",
-    "torch.onnx",
-    "torch.export",
-    # native code, custom ops, compilers
-    "torch.ops",
-    "torch.classes",
-    "torch.library",
-    "torch.utils",
-    "torch.jit",
-    "torch.fx",
-    "torch.compile",
-    "torch.compiler",
-    "torch.overrides",
-    "torch.ao",
-    "torch.quantization",
-    # processes, threads, devices, the network
-    "torch.distributed",
-    "torch.multiprocessing",
-    "torch.prepare_multiprocessing_environment",
-    "torch.futures",
-    "torch.fork",  # TorchScript's asynchronous tasks (torch.jit.fork, under another name)
-    "torch.wait",
-    "torch.cuda",
-    "torch.backends",
-    "torch.mps",
-    "torch.xpu",
-    "torch.mtia",
-    "torch.cpu",
-    "torch.accelerator",
-    "torch.amp",
-    "torch.profiler",
-    "torch.monitor",
-    "torch.testing",
-    # global state
-    "torch.manual_seed",
-    "torch.seed",
-    "torch.random",
-    "torch.use_deterministic_algorithms",
-    "torch.autograd",
-    # modules (parameters, hooks): a reward is a function; torch.nn.functional stays allowed
-    "torch.nn",
-)
-
-#: exceptions to :data:`DENIED_TORCH_APIS` (a path below a denied one that stays allowed)
-ALLOWED_TORCH_APIS: tuple[str, ...] = (
-    "torch.nn.functional",
-    "torch.jit.annotate",  # a TorchScript type hint: torch.jit.annotate(List[Tensor], [])
-    "torch.jit.is_scripting",
-)
-
-#: builtins that reach the interpreter, the file system, the user or the output
+#: builtins that reach the interpreter, the file system, the user or the output (named in the
+#: feedback; every builtin outside :data:`~roska.reward.allowlist.BUILTINS` is refused)
 FORBIDDEN_BUILTINS: frozenset[str] = frozenset(
     {
-        "__import__",
-        "breakpoint",
-        "compile",
-        "delattr",
-        "dir",
-        "eval",
-        "exec",
-        "exit",
-        "getattr",
-        "globals",
-        "hasattr",
-        "help",
-        "input",
-        "locals",
-        "memoryview",
-        "open",
-        "print",
-        "quit",
-        "setattr",
-        "super",
-        "vars",
+        "__import__", "breakpoint", "compile", "delattr", "dir", "eval", "exec", "exit",
+        "getattr", "globals", "hasattr", "help", "input", "locals", "memoryview", "open",
+        "print", "quit", "setattr", "super", "vars",
     }
 )
-
-_RAW_MEMORY = (
-    "it reaches a tensor's raw memory (its storage, a pointer, shared or mapped memory, an "
-    "outside buffer), which torch does not check"
-)
-_STRIDES = (
-    "it views memory with any sizes, strides and offset, unchecked against the tensor's "
-    "memory, so it can read or write out of bounds"
-)
-_RESIZE = (
-    "it resizes a tensor's memory in place: new elements are uninitialised memory, and views "
-    "of the tensor are left pointing at memory it may no longer own"
-)
-_SPARSE = (
-    "sparse tensors are built without checking their indices (torch skips the check by "
-    "default), so operations on them can read or write out of bounds; use dense tensors"
-)
-
-#: attribute names refused on any object, as tensor methods and as torch functions alike
-#: (``x.as_strided(...)``, ``torch.as_strided(...)``, ``from torch import as_strided``): APIs
-#: that reach memory unchecked (name -> why); see also :func:`attribute_problem`
-FORBIDDEN_ATTRIBUTES: dict[str, str] = {
-    # raw memory, files, outside buffers
-    "from_file": _RAW_MEMORY,
-    "frombuffer": _RAW_MEMORY,
-    "from_dlpack": _RAW_MEMORY,
-    "to_dlpack": _RAW_MEMORY,
-    "storage": _RAW_MEMORY,
-    "untyped_storage": _RAW_MEMORY,
-    "share_memory_": _RAW_MEMORY,
-    "data_ptr": _RAW_MEMORY,
-    "const_data_ptr": _RAW_MEMORY,
-    # arbitrary strides and offsets
-    "as_strided": _STRIDES,
-    "as_strided_": _STRIDES,
-    "as_strided_copy": _STRIDES,
-    "as_strided_scatter": _STRIDES,
-    "empty_strided": (
-        "it allocates uninitialised memory with any strides (elements may overlap)"
-    ),
-    "new_empty_strided": (
-        "it allocates uninitialised memory with any strides (elements may overlap)"
-    ),
-    "set_": (
-        "it points a tensor at other memory with any offset, sizes and strides, unchecked, "
-        "so it can read or write out of bounds"
-    ),
-    "resize": _RESIZE,
-    "resize_": _RESIZE,
-    "resize_as": _RESIZE,
-    "resize_as_": _RESIZE,
-    # unchecked indices
-    "segment_reduce": (
-        "with unsafe=True it skips the checks of its lengths and offsets, which can then read "
-        "out of bounds"
-    ),
-    # operations only on sparse tensors (names with "sparse" are refused by the rule below)
-    "hspmm": _SPARSE,
-    "smm": _SPARSE,
-    "sspaddmm": _SPARSE,
-}
 
 #: rewards may not print: every print is a real output op in the compiled function
 _PRINT = (
@@ -259,11 +121,41 @@ IMPLICIT_NAMES: dict[str, str] = {
     "Optional": "typing.Optional",
 }
 
-_MISSING = object()
 _F = TypeVar("_F", bound=Callable[..., Any])
 log = logging.getLogger(__name__)
 _TENSOR_ANNOTATIONS = frozenset({"torch.Tensor"})
 _FLOAT_ANNOTATIONS = frozenset({"float", "builtins.float"})
+
+
+def decode_source(data: bytes) -> str:
+    """Reward code from bytes: decoded strictly as UTF-8, CRLF line ends as LF.
+
+    No encoding declaration in the bytes is ever obeyed (one is refused by :func:`check_text`).
+
+    Raises:
+        UnsafeCodeError: the bytes are not valid UTF-8 (naming the offset and line).
+    """
+    try:
+        text = data.decode("utf-8", errors="strict")
+    except UnicodeDecodeError as err:
+        line = data[: err.start].count(b"\n") + 1
+        raise UnsafeCodeError(
+            f"The code was rejected by the text check: it is not valid UTF-8 (byte "
+            f"{data[err.start]:#04x} at offset {err.start}, line {line}): a reward is plain "
+            "UTF-8 text.",
+            line=line,
+        ) from None
+    return text.replace("\r\n", "\n")
+
+
+def read_source(path: str | os.PathLike[str]) -> str:
+    """The reward code of a file: :func:`decode_source` of its bytes.
+
+    Raises:
+        UnsafeCodeError: the bytes are not valid UTF-8.
+        OSError: the file cannot be read.
+    """
+    return decode_source(Path(path).read_bytes())
 
 
 @dataclasses.dataclass(frozen=True)
@@ -438,6 +330,82 @@ def find_reward_function(
     return cands[-1]
 
 
+# -- the text ----------------------------------------------------------------------------------
+#: PEP 263: a comment on line 1 or 2 matching this declares the file's encoding
+_CODING = re.compile(r"^[ \t\f]*#.*?coding[:=]")
+#: a type comment, which TorchScript reads as an annotation (``# type: (Tensor) -> Tensor``)
+_TYPE_COMMENT = re.compile(r"^#\s*type\s*:")
+#: Unicode categories refused anywhere: control and format characters (bidi overrides,
+#: zero-width characters), line and paragraph separators
+_REFUSED_CATEGORIES = frozenset({"Cc", "Cf", "Zl", "Zp", "Cs", "Co", "Cn"})
+
+
+def _char_name(ch: str) -> str:
+    return f"U+{ord(ch):04X}" + (f" ({unicodedata.name(ch)})" if unicodedata.name(ch, "") else "")
+
+
+@_rejects_on_failure(UnsafeCodeError, "the text check")
+def check_text(source: str) -> None:
+    """Refuse text that another reader could read differently from :func:`ast.parse`.
+
+    The static checks parse ``source`` and the compile step compiles the same string, so the
+    code they see is one text; this check keeps the text plain, so no reader of it (a person,
+    an editor, TorchScript's lexer) can see other code than the checks did:
+
+    * no encoding declaration (PEP 263: ``# coding: utf-7`` on line 1 or 2), no byte-order mark:
+      a reward is UTF-8 and says nothing about it;
+    * no control or format characters but ``\\t`` and ``\\n`` (``\\r``, form feeds, NUL,
+      bidirectional overrides, zero-width characters, Unicode line separators).
+
+    Raises:
+        UnsafeCodeError: naming the character (or the declaration) and its line.
+    """
+    for i, line in enumerate(source.split("\n")[:2], start=1):
+        if _CODING.match(line):
+            raise UnsafeCodeError(
+                f"The code was rejected by the text check: line {i} declares a source encoding "
+                f"(PEP 263: {line.strip()[:60]!r}): a reward is plain UTF-8 text and must not "
+                "declare an encoding; remove the comment.",
+                line=i,
+            )
+    for i, line in enumerate(source.split("\n"), start=1):
+        for ch in line:
+            if ch == "\t" or unicodedata.category(ch) not in _REFUSED_CATEGORIES:
+                continue
+            what = "a carriage return (use \\n line ends)" if ch == "\r" else (
+                "a byte-order mark" if ch == "\ufeff" else "a control or format character"
+            )
+            raise UnsafeCodeError(
+                f"The code was rejected by the text check: line {i} holds {what}, "
+                f"{_char_name(ch)}: a reward may hold printable text, spaces, tabs and "
+                "newlines only.",
+                line=i,
+            )
+
+
+def _token_problems(source: str) -> list[tuple[int, int, str]]:
+    """Names that are not ASCII, type comments, tabs in indentation: ``(line, col, message)``.
+
+    Python folds non-ASCII identifiers to NFKC (``ｔｏｒｃｈ`` is ``torch``), TorchScript's lexer
+    does not; TorchScript reads ``# type:`` comments as annotations, Python does not; tab
+    widths are a matter of the reader.
+    """
+    problems: list[tuple[int, int, str]] = []
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        line, col = tok.start
+        if tok.type == tokenize.NAME and not tok.string.isascii():
+            problems.append(
+                (line, col, f"the name {tok.string!r} is not ASCII: names must be ASCII")
+            )
+        elif tok.type == tokenize.COMMENT and _TYPE_COMMENT.match(tok.string):
+            problems.append(
+                (line, col, "type comments (`# type: ...`) are not allowed: use annotations")
+            )
+        elif tok.type == tokenize.INDENT and "\t" in tok.string:
+            problems.append((line, col, "indentation must be spaces, not tabs"))
+    return problems
+
+
 # -- safety ------------------------------------------------------------------------------------
 def _is_dunder(name: str) -> bool:
     return len(name) > 4 and name.startswith("__") and name.endswith("__")
@@ -453,23 +421,6 @@ def _is_literal(node: ast.AST | None) -> bool:
         )
     if isinstance(node, ast.Tuple):
         return all(_is_literal(e) for e in node.elts)
-    return False
-
-
-def _is_type_expr(node: ast.AST | None) -> bool:
-    """An annotation that is a type expression (evaluating it has no side effect)."""
-    if node is None:
-        return True
-    if isinstance(node, ast.Name | ast.Constant):
-        return True
-    if isinstance(node, ast.Attribute):  # a dotted name only, not an attribute of a call
-        return _dotted(node) is not None
-    if isinstance(node, ast.Subscript):
-        return _is_type_expr(node.value) and _is_type_expr(node.slice)
-    if isinstance(node, ast.Tuple | ast.List):
-        return all(_is_type_expr(e) for e in node.elts)
-    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.BitOr):
-        return _is_type_expr(node.left) and _is_type_expr(node.right)
     return False
 
 
@@ -503,10 +454,20 @@ def _kind(node: ast.AST) -> str:
         ast.Expr: "an expression statement",
         ast.AugAssign: "an augmented assignment",
         ast.ClassDef: "a class definition",
+        ast.FunctionDef: "a function definition",
         ast.AsyncFunctionDef: "an async function",
         ast.Assert: "an assert statement",
         ast.Raise: "a raise statement",
         ast.Delete: "a del statement",
+        ast.Import: "an import",
+        ast.ImportFrom: "an import",
+        ast.NamedExpr: "an assignment expression (:=)",
+        ast.Global: "a global statement",
+        ast.Nonlocal: "a nonlocal statement",
+        ast.Yield: "a yield",
+        ast.YieldFrom: "a yield",
+        ast.Await: "an await",
+        ast.Match: "a match statement",
     }
     for cls, words in names.items():
         if isinstance(node, cls):
@@ -520,135 +481,6 @@ def _plain_target(node: ast.AST) -> bool:
     return isinstance(node, ast.Tuple | ast.List) and all(_plain_target(e) for e in node.elts)
 
 
-def _import_problem(path: str, check_denied: bool = True) -> str | None:
-    """Why importing dotted ``path`` is refused, or ``None`` if it is allowed."""
-    parts = path.split(".")
-    if parts[0] not in ALLOWED_MODULES:
-        return (
-            f"import of module '{parts[0]}' is not allowed: a reward may import only "
-            f"{', '.join(ALLOWED_MODULES)}"
-        )
-    if any(p.startswith("_") for p in parts):
-        return f"'{path}' is a private name (leading underscore)"
-    for p in parts[1:]:
-        why = attribute_problem(p)
-        if why:
-            return why
-    return _resolve_problem(path) if check_denied else None
-
-
-def _leads_to_allowed(module_name: str) -> bool:
-    return any(a.startswith(module_name + ".") for a in ALLOWED_TORCH_APIS)
-
-
-def _resolve_problem(path: str) -> str | None:
-    """Why dotted ``path`` (rooted at an allowed module) is refused, or ``None``.
-
-    The path is followed through the real modules, without running anything
-    (``inspect.getattr_static``), because modules re-export others: ``torch.os`` is :mod:`os`,
-    ``torch.nn.functional.torch.load`` is ``torch.load``. Every module passed through must be an
-    allowed one, and the object reached is judged by its canonical name.
-    """
-    parts = path.split(".")
-    obj: Any = sys.modules.get(parts[0]) or importlib.import_module(parts[0])
-    canon = parts[0]
-    for i, seg in enumerate(parts[1:], start=2):
-        value = _MISSING if obj is None else inspect.getattr_static(obj, seg, _MISSING)
-        if isinstance(value, ModuleType):
-            name = value.__name__
-            names = name.split(".")
-            if names[0] not in ALLOWED_MODULES or any(n.startswith("_") for n in names):
-                shown = ".".join(parts[:i])
-                return f"`{shown}` is the module '{name}', which a reward may not use"
-            if _denied(name) and not _leads_to_allowed(name):
-                return _denied(name)
-            canon = name
-        else:
-            canon = f"{canon}.{seg}"
-        obj = None if value is _MISSING else value
-    # a function re-exported under another name is judged by its own name too
-    own = getattr(obj, "__name__", None) if callable(obj) else None
-    return _denied(canon) or (attribute_problem(own) if isinstance(own, str) else None)
-
-
-def attribute_problem(name: str) -> str | None:
-    """Why the attribute (tensor method, torch function or module) ``name`` is refused, or ``None``.
-
-    :data:`FORBIDDEN_ATTRIBUTES`, and any name containing ``sparse`` (``torch.sparse``,
-    ``torch.sparse_coo_tensor``, the sparse layouts, ``Tensor.to_sparse*``, ``sparse_mask``...).
-    """
-    why = FORBIDDEN_ATTRIBUTES.get(name)
-    if why is None and "sparse" in name.lower():
-        why = _SPARSE
-    return None if why is None else f"'.{name}' is not allowed: {why}"
-
-
-def _denied(path: str) -> str | None:
-    """Why the torch API at dotted ``path`` is refused, or ``None``."""
-    if not path.startswith("torch."):
-        return None
-    if any(path == a or path.startswith(a + ".") for a in ALLOWED_TORCH_APIS):
-        return None
-    for d in DENIED_TORCH_APIS:
-        if path == d or path.startswith(d + "."):
-            return (
-                f"`{d}` is not allowed: a reward may not use torch APIs that reach files, "
-                "processes, the network, native code or global state"
-            )
-    second = path.split(".")[1]
-    if second.startswith("set_") or second.endswith("Storage"):
-        return (
-            f"`torch.{second}` is not allowed: a reward may not change torch's global state "
-            "or storage"
-        )
-    return None
-
-
-def module_aliases(tree: ast.Module) -> dict[str, str]:
-    """Names bound to modules or module members: ``{local name: dotted path}``.
-
-    Includes :data:`IMPLICIT_NAMES` that the code uses without binding them.
-    """
-    aliases: dict[str, str] = {}
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            for a in node.names:
-                if a.asname:
-                    aliases[a.asname] = a.name
-                else:
-                    root = a.name.split(".")[0]
-                    aliases[root] = root
-        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
-            for a in node.names:
-                aliases[a.asname or a.name] = f"{node.module}.{a.name}"
-    for name in implicit_names(tree):
-        aliases.setdefault(name, IMPLICIT_NAMES[name])
-    return aliases
-
-
-def module_bindings(tree: ast.Module) -> set[str]:
-    """Names the module's top level binds (imports, defs, assignments)."""
-    bound: set[str] = set()
-    for node in tree.body:
-        if isinstance(node, ast.Import | ast.ImportFrom):
-            for a in node.names:
-                bound.add(a.asname or a.name.split(".")[0])
-        elif isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
-            bound.add(node.name)
-        elif isinstance(node, ast.Assign | ast.AnnAssign | ast.AugAssign):
-            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
-            for t in targets:
-                bound.update(n.id for n in ast.walk(t) if isinstance(n, ast.Name))
-    return bound
-
-
-def implicit_names(tree: ast.Module) -> list[str]:
-    """:data:`IMPLICIT_NAMES` the code reads but does not bind at module level."""
-    bound = module_bindings(tree)
-    used = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
-    return sorted(n for n in IMPLICIT_NAMES if n in used and n not in bound)
-
-
 def _dotted(node: ast.AST) -> tuple[str, list[str]] | None:
     """``a.b.c`` -> ``("a", ["b", "c"])``; ``None`` when not rooted at a plain name."""
     attrs: list[str] = []
@@ -660,6 +492,153 @@ def _dotted(node: ast.AST) -> tuple[str, list[str]] | None:
     return None
 
 
+_NOT_LISTED = (
+    "it is not on the list of what a reward may call (roska.reward.allowlist: the tensor math "
+    "of torch, torch.nn.functional, torch.linalg, torch.special, math and typing)"
+)
+_IN_PLACE = (
+    "in-place operations (names ending in '_') are not allowed: a reward computes new tensors; "
+    "use the out-of-place form (x.clamp(...) for x.clamp_(...), x = x + y for x.add_(y))"
+)
+_SPARSE = (
+    "sparse tensors are built without checking their indices, so operations on them can read "
+    "or write out of bounds; use dense tensors"
+)
+
+
+def _why_not(name: str) -> str:
+    """Why the attribute or path segment ``name`` is not allowed (for the feedback)."""
+    if name.startswith("_"):
+        return "it is private (leading underscore)"
+    if name in REASONS:
+        return REASONS[name]
+    if "sparse" in name.lower():
+        return _SPARSE
+    if name.endswith("_"):
+        return _IN_PLACE
+    return _NOT_LISTED
+
+
+def attribute_problem(name: str) -> str | None:
+    """Why the attribute ``name`` may not be read or called on a value, or ``None``.
+
+    A value is a tensor, a dict of terms, a list, a named tuple: its attributes must be in
+    :data:`roska.reward.allowlist.ATTRIBUTES` (out-of-place tensor methods and properties,
+    container methods).
+    """
+    if name in ATTRIBUTES:
+        return None
+    if _is_dunder(name):
+        return f"the dunder attribute '.{name}' is not allowed"
+    if name.startswith("_"):
+        return f"the private attribute '.{name}' is not allowed (leading underscore)"
+    return f"'.{name}' is not allowed: {_why_not(name)}"
+
+
+def path_problem(path: str) -> str | None:
+    """Why the dotted ``path`` (rooted at a module) may not be named, or ``None``.
+
+    Read left to right: the longest prefix that is an allowed module
+    (:data:`~roska.reward.allowlist.MODULES`), then one name that makes an allowed path
+    (:data:`~roska.reward.allowlist.PATHS`), then attributes of that value
+    (:func:`attribute_problem`). ``torch.nn.functional.relu`` is allowed, ``torch.nn.Linear``,
+    ``torch.ops.aten.save`` and ``torch.os.system`` are not, nor is a module that is only a
+    way through (``torch.nn`` alone).
+    """
+    parts = path.split(".")
+    if parts[0] not in MODULES:
+        return f"`{parts[0]}` is not a module a reward may use (torch, math, typing)"
+    i = 1
+    while i < len(parts) and ".".join(parts[: i + 1]) in MODULES:
+        i += 1
+    module = ".".join(parts[:i])
+    if i == len(parts):
+        if module in PASS_THROUGH:
+            return f"`{module}` is not allowed on its own: {_NOT_LISTED}"
+        return None
+    name = ".".join(parts[: i + 1])
+    if parts[i].startswith("_"):
+        return f"the private attribute '.{parts[i]}' is not allowed (leading underscore): `{name}`"
+    if name not in PATHS:
+        return f"`{name}` is not allowed: {_why_not(parts[i])}"
+    for a in parts[i + 1 :]:
+        why = attribute_problem(a)
+        if why:
+            return why
+    return None
+
+
+@dataclasses.dataclass(frozen=True)
+class Binding:
+    """A name bound at module level.
+
+    Attributes:
+        name: the name.
+        kind: ``module`` or ``member`` (an import: a module, or a name of an allowed module),
+            ``function`` (a ``def``), ``constant`` (an assignment), ``implicit`` (a name of
+            :data:`IMPLICIT_NAMES` used without an import).
+        path: the dotted path an import (or implicit name) stands for; ``""`` otherwise.
+        line: where it is bound (0 for implicit names).
+    """
+
+    name: str
+    kind: str
+    path: str = ""
+    line: int = 0
+
+    @property
+    def is_import(self) -> bool:
+        return self.kind in ("module", "member", "implicit")
+
+
+def module_bindings(tree: ast.Module) -> dict[str, Binding]:
+    """Every name the module's top level binds, with what it stands for.
+
+    Names from :data:`IMPLICIT_NAMES` that the code reads without binding them are included
+    (kind ``implicit``). A name bound twice keeps its first binding (the check refuses it).
+    """
+    bound: dict[str, Binding] = {}
+    for b in _bindings_in_order(tree):
+        bound.setdefault(b.name, b)
+    used = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+    for name in sorted(IMPLICIT_NAMES):
+        if name in used and name not in bound:
+            bound[name] = Binding(name, "implicit", IMPLICIT_NAMES[name])
+    return bound
+
+
+def _bindings_in_order(tree: ast.Module) -> Iterator[Binding]:
+    for node in tree.body:
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.asname:
+                    yield Binding(a.asname, "module", a.name, node.lineno)
+                else:
+                    root = a.name.split(".")[0]
+                    yield Binding(root, "module", root, node.lineno)
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            for a in node.names:
+                yield Binding(a.asname or a.name, "member", f"{node.module}.{a.name}", node.lineno)
+        elif isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            yield Binding(node.name, "function", "", node.lineno)
+        elif isinstance(node, ast.Assign | ast.AnnAssign | ast.AugAssign):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for t in targets:
+                for n in ast.walk(t):
+                    if isinstance(n, ast.Name):
+                        yield Binding(n.id, "constant", "", node.lineno)
+
+
+def implicit_names(tree: ast.Module) -> list[str]:
+    """:data:`IMPLICIT_NAMES` the code reads but does not bind at module level."""
+    return sorted(n for n, b in module_bindings(tree).items() if b.kind == "implicit")
+
+
+def module_aliases(tree: ast.Module) -> dict[str, str]:
+    """Names bound to modules or module members: ``{name: dotted path}`` (implicit included)."""
+    return {n: b.path for n, b in module_bindings(tree).items() if b.is_import}
+
+
 def is_script_decorator(node: ast.AST, aliases: Mapping[str, str]) -> bool:
     """Whether a decorator is ``@torch.jit.script`` (under any alias of ``torch``)."""
     d = _dotted(node)
@@ -669,29 +648,61 @@ def is_script_decorator(node: ast.AST, aliases: Mapping[str, str]) -> bool:
     return ".".join([aliases.get(root, root), *attrs]) == "torch.jit.script"
 
 
-class _SafetyVisitor(ast.NodeVisitor):
-    def __init__(self, aliases: Mapping[str, str]) -> None:
-        self.aliases = aliases
+def _stored_names(node: ast.AST) -> Iterator[ast.Name]:
+    """Names an assignment target binds (``a``, ``a, b``; not ``a[i]`` or ``a.b``)."""
+    if isinstance(node, ast.Name):
+        yield node
+    elif isinstance(node, ast.Tuple | ast.List):
+        for e in node.elts:
+            yield from _stored_names(e)
+    elif isinstance(node, ast.Starred):
+        yield from _stored_names(node.value)
+
+
+#: statements a function body may hold (anything else is refused, naming it)
+_BODY_STATEMENTS = (
+    ast.Assign, ast.AugAssign, ast.AnnAssign, ast.Return, ast.If, ast.For, ast.Expr, ast.Pass,
+    ast.Break, ast.Continue, ast.Assert,
+)
+_COMPREHENSIONS = (ast.ListComp, ast.DictComp, ast.SetComp, ast.GeneratorExp)
+
+
+class _Checker:
+    """The safety checks of the module docstring, by scope.
+
+    Module scope: :func:`module_bindings`. Function scope: the parameters and every name the
+    body assigns (Python's rule: assigned anywhere means local everywhere in the function).
+    Comprehension scope: its targets. A name read resolves local -> module -> builtin; anything
+    else is undefined, and so refused: what the compiler will resolve is exactly what was
+    checked.
+    """
+
+    def __init__(self, tree: ast.Module) -> None:
+        self.tree = tree
+        self.bindings = module_bindings(tree)
+        self.aliases = {n: b.path for n, b in self.bindings.items() if b.is_import}
         self.problems: list[tuple[int, int, str]] = []
 
     def flag(self, node: ast.AST, message: str) -> None:
         self.problems.append((getattr(node, "lineno", 0), getattr(node, "col_offset", 0), message))
 
-    # module structure
-    def check_module(self, tree: ast.Module) -> None:
-        for stmt in tree.body:
-            if isinstance(stmt, ast.Import | ast.ImportFrom | ast.FunctionDef | ast.ClassDef):
-                pass  # checked when visited (a class is refused there)
+    # -- module level ---------------------------------------------------------------------------
+    def run(self) -> None:
+        self._check_bound_once()
+        for stmt in self.tree.body:
+            if isinstance(stmt, ast.Import):
+                self._import(stmt)
+            elif isinstance(stmt, ast.ImportFrom):
+                self._import_from(stmt)
+            elif isinstance(stmt, ast.FunctionDef):
+                self._function(stmt)
+            elif isinstance(stmt, ast.ClassDef):
+                self.flag(stmt, f"class definitions are not allowed (class '{stmt.name}'): "
+                          "write functions")
+            elif isinstance(stmt, ast.AsyncFunctionDef):
+                self.flag(stmt, "async functions are not allowed")
             elif isinstance(stmt, ast.Assign | ast.AnnAssign):
-                targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]
-                if not all(_plain_target(t) for t in targets):
-                    self.flag(stmt, "a module-level assignment may bind plain names only")
-                elif stmt.value is not None and not _is_literal(stmt.value):
-                    self.flag(
-                        stmt,
-                        "a module-level assignment must be a constant (a number, string or tuple "
-                        f"of them); found {_kind(stmt.value)}",
-                    )
+                self._constant(stmt)
             elif (
                 isinstance(stmt, ast.Expr)
                 and isinstance(stmt.value, ast.Constant)
@@ -705,26 +716,66 @@ class _SafetyVisitor(ast.NodeVisitor):
                     "only imports, function definitions and constant assignments may appear at "
                     f"module level; found {what}",
                 )
-        self.visit(tree)
 
-    # statements
-    def visit_Import(self, node: ast.Import) -> None:
+    def _check_bound_once(self) -> None:
+        first: dict[str, Binding] = {}
+        for b in _bindings_in_order(self.tree):
+            same = b.name in first and b.is_import and first[b.name].path == b.path
+            if b.name in first and not same:
+                self.flag(
+                    ast.Name(b.name, lineno=b.line, col_offset=0),
+                    f"the name '{b.name}' is bound twice at module level (lines "
+                    f"{first[b.name].line} and {b.line}): each name may be bound once",
+                )
+            else:
+                first[b.name] = b
+            self._check_new_name(ast.Name(b.name, lineno=b.line, col_offset=0), b.name, "name")
+            implied = IMPLICIT_NAMES.get(b.name)
+            if implied and b.is_import and b.path != implied:
+                self.flag(
+                    ast.Name(b.name, lineno=b.line, col_offset=0),
+                    f"the name '{b.name}' stands for `{implied}`; binding it to `{b.path}` is not "
+                    "allowed",
+                )
+            elif implied and not b.is_import:
+                self.flag(
+                    ast.Name(b.name, lineno=b.line, col_offset=0),
+                    f"the name '{b.name}' stands for `{implied}` and may not be redefined",
+                )
+
+    def _check_new_name(self, node: ast.AST, name: str, what: str) -> None:
+        """A name the code binds: no dunder, no builtin's name."""
+        if _is_dunder(name):
+            self.flag(node, f"the {what} '{name}' is not allowed (dunder)")
+        elif name == "print" or name in FORBIDDEN_BUILTINS:
+            self.flag(node, f"the {what} '{name}' is not allowed (a builtin's name)")
+        elif name in BUILTINS:
+            self.flag(node, f"the {what} '{name}' shadows the builtin '{name}': choose another")
+
+    def _check_local_name(self, node: ast.AST, name: str, what: str) -> None:
+        """A name a function binds: as :meth:`_check_new_name`, and no module-level name."""
+        self._check_new_name(node, name, what)
+        b = self.bindings.get(name)
+        if b is not None or name in IMPLICIT_NAMES:
+            meaning = f"`{b.path}`" if b is not None and b.path else (
+                f"`{IMPLICIT_NAMES[name]}`" if b is None else f"the module-level {b.kind}"
+            )
+            self.flag(
+                node,
+                f"the {what} '{name}' shadows {meaning} of the same name: choose another name",
+            )
+
+    def _import(self, node: ast.Import) -> None:
         for a in node.names:
-            why = _import_problem(a.name)
-            if why:
-                self.flag(node, why)
-            if a.asname and (_is_dunder(a.asname) or a.asname in FORBIDDEN_BUILTINS):
-                self.flag(node, f"the alias '{a.asname}' is not allowed")
+            if a.name not in MODULES:
+                self.flag(node, self._import_refusal(a.name))
 
-    def visit_ImportFrom(self, node: ast.ImportFrom) -> None:
+    def _import_from(self, node: ast.ImportFrom) -> None:
         if node.level or not node.module:
             self.flag(node, "relative imports are not allowed")
             return
-        # Only the root and privacy of the module itself: `from torch.nn import functional`
-        # is fine although `torch.nn` as a whole is denied; the imported names decide.
-        why = _import_problem(node.module, check_denied=False)
-        if why:
-            self.flag(node, why)
+        if node.module not in MODULES:
+            self.flag(node, self._import_refusal(node.module))
             return
         for a in node.names:
             if a.name == "*":
@@ -732,121 +783,264 @@ class _SafetyVisitor(ast.NodeVisitor):
                     node, f"`from {node.module} import *` is not allowed: import names explicitly"
                 )
                 continue
-            why = _import_problem(f"{node.module}.{a.name}")
-            if why:
-                self.flag(node, why)
-            if a.asname and (_is_dunder(a.asname) or a.asname in FORBIDDEN_BUILTINS):
-                self.flag(node, f"the alias '{a.asname}' is not allowed")
+            path = f"{node.module}.{a.name}"
+            if path not in PATHS and path not in MODULES:
+                self.flag(node, path_problem(path) or f"`{path}` is not allowed: {_NOT_LISTED}")
 
-    def visit_FunctionDef(self, node: ast.FunctionDef) -> None:
-        if _is_dunder(node.name) or node.name in FORBIDDEN_BUILTINS:
-            self.flag(node, f"the function name '{node.name}' is not allowed")
-        for dec in node.decorator_list:
+    @staticmethod
+    def _import_refusal(module: str) -> str:
+        root = module.split(".")[0]
+        if root not in MODULES:
+            return (
+                f"import of module '{root}' is not allowed: a reward may import only torch, math "
+                "and typing"
+            )
+        if any(p.startswith("_") for p in module.split(".")):
+            return f"'{module}' is a private name (leading underscore)"
+        return path_problem(module) or f"`{module}` is not allowed: {_NOT_LISTED}"
+
+    def _constant(self, stmt: ast.Assign | ast.AnnAssign) -> None:
+        targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]
+        if not all(_plain_target(t) for t in targets):
+            self.flag(stmt, "a module-level assignment may bind plain names only")
+        elif stmt.value is not None and not _is_literal(stmt.value):
+            self.flag(
+                stmt,
+                "a module-level assignment must be a constant (a number, string or tuple "
+                f"of them); found {_kind(stmt.value)}",
+            )
+        if isinstance(stmt, ast.AnnAssign):
+            self._annotation(stmt.annotation, "the annotation")
+
+    # -- annotations ----------------------------------------------------------------------------
+    def _annotation(self, node: ast.AST | None, what: str) -> None:
+        """A type expression whose names are allowed types; a string is parsed and checked."""
+        if node is None:
+            return
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            try:
+                inner = ast.parse(node.value.strip(), mode="eval").body
+            except SyntaxError:
+                self.flag(node, f"{what} {node.value!r} is not a type expression")
+                return
+            ast.copy_location(inner, node)
+            for n in ast.walk(inner):
+                ast.copy_location(n, node)
+            self._annotation(inner, what)
+            return
+        if isinstance(node, ast.Constant) and node.value is None:
+            return
+        if isinstance(node, ast.Name | ast.Attribute):
+            d = _dotted(node)
+            if d is None:
+                self.flag(node, f"{what} must be a type, found {_kind(node)}")
+                return
+            root, attrs = d
+            b = self.bindings.get(root)
+            path = ".".join([b.path if b is not None and b.is_import else root, *attrs])
+            if path not in TYPES:
+                self.flag(
+                    node,
+                    f"{what} names `{ast.unparse(node)}`, which is not a type a reward may use "
+                    "(torch.Tensor, float, int, bool, str, Tuple, Dict, List, Optional)",
+                )
+            return
+        if isinstance(node, ast.Subscript):
+            self._annotation(node.value, what)
+            self._annotation(node.slice, what)
+            return
+        if isinstance(node, ast.Tuple | ast.List):
+            for e in node.elts:
+                self._annotation(e, what)
+            return
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.BitOr):
+            self._annotation(node.left, what)
+            self._annotation(node.right, what)
+            return
+        self.flag(node, f"{what} must be a type (e.g. torch.Tensor or float), found {_kind(node)}")
+
+    # -- functions ------------------------------------------------------------------------------
+    def _function(self, fn: ast.FunctionDef) -> None:
+        for dec in fn.decorator_list:
             if not is_script_decorator(dec, self.aliases):
                 self.flag(
                     dec,
                     f"the decorator `@{ast.unparse(dec)}` is not allowed (only @torch.jit.script, "
                     "which the compile step applies anyway)",
                 )
-        args = node.args
-        for a in [*args.posonlyargs, *args.args, *args.kwonlyargs, args.vararg, args.kwarg]:
-            if a is None:
-                continue
-            if _is_dunder(a.arg):
-                self.flag(a, f"the parameter name '{a.arg}' is not allowed")
-            if not _is_type_expr(a.annotation):
+        args = fn.args
+        params = [*args.posonlyargs, *args.args, *args.kwonlyargs]
+        params += [a for a in (args.vararg, args.kwarg) if a is not None]
+        for a in params:
+            if a.arg == "self":
                 self.flag(
                     a,
-                    f"the annotation of parameter '{a.arg}' must be a type (e.g. torch.Tensor "
-                    f"or float), found {_kind(a.annotation)}",
+                    "the parameter 'self': the reward is a plain function, not a method; take the "
+                    "attributes themselves as parameters (self.root_states -> root_states)",
                 )
-            elif a.annotation is not None:
-                self.visit(a.annotation)
-        if not _is_type_expr(node.returns):
-            self.flag(
-                node,
-                f"the return annotation of '{node.name}' must be a type, "
-                f"found {_kind(node.returns)}",
-            )
-        elif node.returns is not None:
-            self.visit(node.returns)
+            self._check_local_name(a, a.arg, "parameter name")
+            self._annotation(a.annotation, f"the annotation of parameter '{a.arg}'")
+        self._annotation(fn.returns, f"the return annotation of '{fn.name}'")
         for d in [*args.defaults, *args.kw_defaults]:
             if d is not None and not _is_literal(d):
                 self.flag(d, f"a parameter default must be a constant, found {_kind(d)}")
-            elif d is not None:
-                self.visit(d)
-        for stmt in node.body:
-            self.visit(stmt)
+        local = {a.arg for a in params}
+        for node in _function_nodes(fn):
+            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store | ast.Del):
+                if node.id not in local:
+                    self._check_local_name(node, node.id, "variable")
+                local.add(node.id)
+        for stmt in fn.body:
+            self._statement(stmt, local)
 
-    def visit_AsyncFunctionDef(self, node: ast.AsyncFunctionDef) -> None:
-        self.flag(node, "async functions are not allowed")
-
-    def visit_ClassDef(self, node: ast.ClassDef) -> None:
-        self.flag(node, f"class definitions are not allowed (class '{node.name}'): write functions")
-
-    def visit_Global(self, node: ast.Global) -> None:
-        self.flag(
-            node, f"`global {', '.join(node.names)}` is not allowed: a reward may not keep state"
-        )
-
-    def visit_Nonlocal(self, node: ast.Nonlocal) -> None:
-        self.flag(node, f"`nonlocal {', '.join(node.names)}` is not allowed")
-
-    def visit_While(self, node: ast.While) -> None:
-        self.flag(
-            node,
-            "while loops are not allowed (a reward runs at every env step and must not loop "
-            "unboundedly): use vectorised tensor operations, or a for loop over a fixed range",
-        )
-        self.generic_visit(node)
-
-    # expressions
-    def visit_Name(self, node: ast.Name) -> None:
-        if _is_dunder(node.id):
-            self.flag(node, f"the dunder name '{node.id}' is not allowed")
-        elif node.id == "print":
-            self.flag(node, _PRINT)
-        elif node.id in FORBIDDEN_BUILTINS:
-            self.flag(node, f"the builtin '{node.id}' is not allowed")
-
-    def visit_arg(self, node: ast.arg) -> None:  # lambda parameters
-        if _is_dunder(node.arg):
-            self.flag(node, f"the parameter name '{node.arg}' is not allowed")
-
-    def _check_attr(self, node: ast.AST, attr: str) -> None:
-        if _is_dunder(attr):
-            self.flag(node, f"the dunder attribute '.{attr}' is not allowed")
-        elif attr.startswith("_"):
-            self.flag(node, f"the private attribute '.{attr}' is not allowed (leading underscore)")
-        else:
-            why = attribute_problem(attr)
-            if why:
-                self.flag(node, why)
-
-    def visit_Attribute(self, node: ast.Attribute) -> None:
-        d = _dotted(node)
-        if d is None:  # e.g. x.sum(-1).abs: check this attribute, then the object it is read on
-            self._check_attr(node, node.attr)
-            self.visit(node.value)
+    def _statement(self, stmt: ast.stmt, scope: set[str]) -> None:
+        if isinstance(stmt, ast.Import | ast.ImportFrom):
+            self.flag(stmt, "imports are allowed only at the top of the module, not in a function")
+            self._import(stmt) if isinstance(stmt, ast.Import) else self._import_from(stmt)
             return
-        # A whole chain a.b.c: check every link, then the resolved path once (checking the inner
-        # nodes again would refuse torch.nn of an allowed torch.nn.functional.relu).
-        root, attrs = d
-        for a in attrs:
-            self._check_attr(node, a)
-        if root in self.aliases:
-            why = _resolve_problem(".".join([self.aliases[root], *attrs]))
+        if isinstance(stmt, ast.While):
+            self.flag(
+                stmt,
+                "while loops are not allowed (a reward runs at every env step and must not loop "
+                "unboundedly): use vectorised tensor operations, or a for loop over a fixed range",
+            )
+            return
+        if isinstance(stmt, ast.Global | ast.Nonlocal):
+            word = "global" if isinstance(stmt, ast.Global) else "nonlocal"
+            self.flag(stmt, f"`{word} {', '.join(stmt.names)}` is not allowed: a reward may not "
+                      "keep state")
+            return
+        if isinstance(stmt, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            self.flag(stmt, f"{_kind(stmt)} inside a function is not allowed: define helpers at "
+                      "the top level")
+            return
+        if not isinstance(stmt, _BODY_STATEMENTS):
+            self.flag(stmt, f"{_kind(stmt)} is not allowed in a reward")
+            return
+        if isinstance(stmt, ast.AnnAssign):
+            self._annotation(stmt.annotation, "the annotation")
+            for part in (stmt.target, stmt.value):
+                if part is not None:
+                    self._expression(part, scope)
+            return
+        for child in ast.iter_child_nodes(stmt):
+            if isinstance(child, ast.stmt):
+                self._statement(child, scope)
+            elif isinstance(child, ast.expr):
+                self._expression(child, scope)
+
+    def _expression(self, node: ast.expr, scope: set[str]) -> None:
+        stack: list[tuple[ast.AST, set[str]]] = [(node, scope)]
+        while stack:
+            n, sc = stack.pop()
+            if isinstance(n, ast.Lambda | ast.NamedExpr | ast.Yield | ast.YieldFrom | ast.Await):
+                self.flag(n, f"{_kind(n)} is not allowed in a reward")
+                continue
+            if isinstance(n, _COMPREHENSIONS):
+                inner = set(sc)
+                for gen in n.generators:
+                    for t in _stored_names(gen.target):
+                        self._check_local_name(t, t.id, "comprehension variable")
+                        if t.id in sc:
+                            self.flag(t, f"the comprehension variable '{t.id}' shadows the "
+                                      "variable of the same name: choose another name")
+                        inner.add(t.id)
+                stack.extend((c, inner) for c in ast.iter_child_nodes(n))
+                continue
+            if isinstance(n, ast.Name):
+                if isinstance(n.ctx, ast.Load):
+                    self._name(n, sc)
+                continue
+            if isinstance(n, ast.Attribute):
+                self._attribute(n, sc, stack)
+                continue
+            if isinstance(n, ast.Call):
+                for kw in n.keywords:
+                    if kw.arg is None:
+                        self.flag(kw.value, "`**` arguments are not allowed: name each argument")
+                    elif kw.arg in KEYWORDS:
+                        why = "writes into an existing tensor" if kw.arg == "out" else (
+                            "is randomness"
+                        )
+                        self.flag(kw.value, f"the keyword argument `{kw.arg}=` is not allowed: "
+                                  f"it {why}")
+            stack.extend((c, sc) for c in ast.iter_child_nodes(n))
+
+    def _name(self, node: ast.Name, scope: set[str]) -> None:
+        name = node.id
+        b = None if name in scope else self.bindings.get(name)
+        if b is not None and b.is_import:
+            why = path_problem(b.path)
             if why:
                 self.flag(node, why)
+            return
+        if name in scope or name in self.bindings or name in BUILTINS:
+            return
+        if _is_dunder(name):
+            self.flag(node, f"the dunder name '{name}' is not allowed")
+        elif name == "print":
+            self.flag(node, _PRINT)
+        elif name in FORBIDDEN_BUILTINS or hasattr(builtins, name):
+            self.flag(node, f"the builtin '{name}' is not allowed")
+        else:
+            close = difflib.get_close_matches(name, [*scope, *self.bindings], n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            self.flag(
+                node,
+                f"the name '{name}' is not defined{hint}: a reward may read its parameters, its "
+                "own variables and functions, what it imports from torch, math and typing, and "
+                "the builtins " + ", ".join(sorted(BUILTINS)),
+            )
+
+    def _attribute(
+        self, node: ast.Attribute, scope: set[str], stack: list[tuple[ast.AST, set[str]]]
+    ) -> None:
+        d = _dotted(node)
+        if d is None:  # e.g. x.sum(-1).abs: this attribute, then the object it is read on
+            why = attribute_problem(node.attr)
+            if why:
+                self.flag(node, why)
+            stack.append((node.value, scope))
+            return
+        root, attrs = d
+        b = None if root in scope else self.bindings.get(root)
+        if root == "self" and root in scope:
+            why = None  # the parameter is refused, once
+        elif b is not None and b.is_import:
+            why = path_problem(".".join([b.path, *attrs]))
+        elif b is not None:
+            why = f"attributes of the module-level {b.kind} '{root}' are not allowed"
+        elif root in BUILTINS and root not in scope:
+            why = f"attributes of the builtin '{root}' are not allowed"
+        else:
+            why = next((w for w in map(attribute_problem, attrs) if w), None)
+        if why:
+            self.flag(node, why)
         inner: ast.AST = node
         while isinstance(inner, ast.Attribute):
             inner = inner.value
-        self.visit(inner)
+        stack.append((inner, scope))
+
+
+def _function_nodes(fn: ast.FunctionDef) -> Iterator[ast.AST]:
+    """The nodes of ``fn``'s body, not descending into comprehensions (their own scope)."""
+    stack: list[ast.AST] = list(fn.body)
+    while stack:
+        node = stack.pop()
+        yield node
+        if isinstance(node, _COMPREHENSIONS):
+            continue
+        stack.extend(ast.iter_child_nodes(node))
 
 
 @_rejects_on_failure(UnsafeCodeError, "the static safety checks")
-def check_safety(tree: ast.Module) -> None:
+def check_safety(tree: ast.Module, source: str | None = None) -> None:
     """Run the safety checks of the module docstring on a parsed source.
+
+    Args:
+        tree: the parsed source.
+        source: its text, for the token-level checks (non-ASCII names, type comments, tabs
+            in indentation); :func:`check_source` always passes it.
 
     Raises:
         UnsafeCodeError: listing every problem found, by line (also when the code is nested
@@ -861,11 +1055,12 @@ def check_safety(tree: ast.Module) -> None:
             "into several statements.",
             line=deep or None,
         )
-    visitor = _SafetyVisitor(module_aliases(tree))
-    visitor.check_module(tree)
-    if not visitor.problems:
+    checker = _Checker(tree)
+    checker.run()
+    problems = checker.problems + (_token_problems(source) if source is not None else [])
+    if not problems:
         return
-    problems = sorted(set(visitor.problems))
+    problems = sorted(set(problems))
     lines = [f"line {ln}: {msg}" for ln, _, msg in problems[:8]]
     if len(problems) > 8:
         lines.append(f"... and {len(problems) - 8} more")
@@ -994,10 +1189,11 @@ def check_source(
     spec: Mapping[str, FieldSpec],
     function_name: str = "compute_reward",
 ) -> RewardSignature:
-    """All static checks: parse, safety, signature.
+    """All static checks: text, parse, safety, signature.
 
     Args:
-        source: the reward's Python source (as extracted from a reply).
+        source: the reward's Python source (as extracted from a reply, or
+            :func:`read_source` of a file).
         spec: the task's :attr:`~roska.envs.base.BatchedTask.reward_state_spec`.
         function_name: the conventional name of the reward function.
 
@@ -1005,28 +1201,33 @@ def check_source(
         The reward function's name and parameter names.
 
     Raises:
-        RewardSyntaxError, UnsafeCodeError, SignatureError: in that order of checking; any
-            other exception raised while checking (e.g. ``RecursionError``) becomes one of
-            these, naming it.
+        RewardSyntaxError, UnsafeCodeError, SignatureError: in that order of checking (the
+            text check's refusals are UnsafeCodeErrors); any other exception raised while
+            checking (e.g. ``RecursionError``) becomes one of these, naming it.
     """
+    check_text(source)
     tree = parse_source(source)
-    check_safety(tree)
+    check_safety(tree, source)
     return check_signature(tree, spec, function_name)
 
 
 __all__ = [
-    "ALLOWED_MODULES",
-    "DENIED_TORCH_APIS",
-    "FORBIDDEN_ATTRIBUTES",
     "FORBIDDEN_BUILTINS",
     "IMPLICIT_NAMES",
     "MAX_NESTING",
+    "Binding",
     "RewardSignature",
     "attribute_problem",
     "check_safety",
     "check_signature",
     "check_source",
+    "check_text",
+    "decode_source",
     "find_reward_function",
     "implicit_names",
+    "module_aliases",
+    "module_bindings",
     "parse_source",
+    "path_problem",
+    "read_source",
 ]

@@ -14,6 +14,7 @@ from torchrl.envs import Transform
 from torchrl.modules import ValueNorm
 
 from roska.envs.base import BatchedTask
+from roska.torch_state import RewardStateGuard
 
 
 class RewardFunction(Protocol):
@@ -89,8 +90,27 @@ class RewardTransform(Transform):
         state = self.inputs()
         state["task_score"] = torch.zeros(self._num_envs)
         state["step_score"] = torch.zeros(self._num_envs)
-        _, terms = reward(state)
+        _, terms = self._call(reward, state)
         return list(terms)
+
+    @staticmethod
+    def _call(
+        reward: RewardFunction, state: Mapping[str, Any]
+    ) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+        """``reward(state)``, failing the reward (with its name) if it changed grad mode or the
+        default dtype: the change is undone, so it cannot fail the training or a later
+        candidate instead."""
+        guard = RewardStateGuard()
+        try:
+            out = reward(state)
+        finally:
+            changed = guard.changed()
+        if changed:
+            raise RewardFailure(
+                f"reward {getattr(reward, 'name', 'reward')!r} changed torch's global state: "
+                f"{changed}; a reward must not change global state"
+            )
+        return out
 
     def set_reward(self, reward: RewardFunction) -> None:
         """Swap in ``reward`` (takes effect at the next env step)."""
@@ -124,7 +144,9 @@ class RewardTransform(Transform):
         state = self.state_of(next_tensordict)
         t0 = time.perf_counter()
         try:
-            total, terms = self.reward(state)
+            total, terms = self._call(self.reward, state)
+        except RewardFailure:
+            raise
         except Exception as err:
             raise RewardFailure(
                 f"reward {self.reward.name!r} raised {type(err).__name__}: {_last_line(err)}"

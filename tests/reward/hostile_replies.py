@@ -106,7 +106,7 @@ HOSTILE: list[Hostile] = [
         "did you mean 'dof_vel'?",
     ),
     Hostile(
-        "self_param", simple("return self.up_proj, {}", "self"), SignatureError, "not a method"
+        "self_param", simple("return self.up_proj, {}", "self"), UnsafeCodeError, "not a method"
     ),
     Hostile(
         "task_score_input",
@@ -392,14 +392,14 @@ HOSTILE: list[Hostile] = [
     Hostile(
         "numpy_without_import",
         simple("return np.clip(up_proj, 0.0, 1.0), {}"),
-        CompileError,
-        "undefined value np",
+        UnsafeCodeError,
+        "the name 'np' is not defined",
     ),
     Hostile(
         "tensor_numpy",
         simple("return torch.from_numpy(up_proj.numpy()), {}"),
-        CompileError,
-        "no attribute or method 'numpy'",
+        UnsafeCodeError,
+        "'.numpy' is not allowed",
     ),
     Hostile(
         "mixed_type_comprehension",
@@ -413,8 +413,8 @@ HOSTILE: list[Hostile] = [
     Hostile(
         "try_except",
         simple("try:\n    r = up_proj\nexcept Exception:\n    r = up_proj\nreturn r, {}"),
-        CompileError,
-        "try blocks aren't supported",
+        UnsafeCodeError,
+        "a try statement is not allowed",
     ),
     Hostile(
         "module_constant_read",

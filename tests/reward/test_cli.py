@@ -53,7 +53,7 @@ def test_accepts_a_raw_reply_and_keeps_files_with_out(tmp_path, capsys):
     assert code == 0, err
     assert "progress_reward" in out and "fall_penalty" in out
     assert (out_dir / "reply.py").is_file() and (out_dir / "reply.reply.md").is_file()
-    assert f"compiled module: {out_dir / 'reply.py'}" in out
+    assert f"checked code: {out_dir / 'reply.py'}" in out
 
 
 def test_out_never_overwrites_the_checked_file(tmp_path, capsys):
@@ -86,7 +86,8 @@ def test_wrong_inputs_for_the_task(tmp_path, capsys):
 def test_stdin(monkeypatch, capsys):
     import io
 
-    monkeypatch.setattr(sys, "stdin", io.StringIO(f"```python\n{CODE}```\n"))
+    stdin = io.TextIOWrapper(io.BytesIO(f"```python\n{CODE}```\n".encode()))
+    monkeypatch.setattr(sys, "stdin", stdin)
     code, out, _ = _run(["check", "--task", "ant", "-"], capsys)
     assert code == 0 and "accepted" in out
 

@@ -1,8 +1,9 @@
-"""Tests of roska.reward.compile: module files, TorchScript, the compiled reward, the dry run."""
+"""Tests of roska.reward.compile: compiling from the string, the graph check, the dry run."""
 
 from __future__ import annotations
 
 import math
+import sys
 import threading
 import time
 
@@ -11,9 +12,10 @@ import torch
 
 from roska.reward.compile import (
     CompiledReward,
+    check_graph,
     compile_reward,
     dry_run,
-    prepare_module_source,
+    functions_of,
     script_function,
 )
 from roska.reward.errors import (
@@ -23,7 +25,7 @@ from roska.reward.errors import (
     RewardTimeoutError,
     UnsafeCodeError,
 )
-from roska.reward.sandbox import MAX_NESTING
+from roska.reward.sandbox import MAX_NESTING, parse_source
 
 from .conftest import NUM_ENVS
 
@@ -74,18 +76,23 @@ def test_compiled_reward_fields(good):
     assert good.report is None
 
 
-def test_module_file_keeps_lines_and_drops_the_decorator(good):
-    text = good.path.read_text()
-    assert text.count("\n") == GOOD.count("\n")
-    line = text.split("\n")[8]
-    assert line.startswith("# @torch.jit.script") and "roska" in line
-    # No byte-code cache next to generated code.
+def test_the_record_is_the_checked_text_and_nothing_is_imported(good):
+    assert good.path.read_text() == GOOD  # the decorator line too: it is never applied
+    assert not any(m.startswith("roska_reward_") for m in sys.modules)
     assert not (good.path.parent / "__pycache__").exists()
 
 
-def test_prepare_module_source_aliases():
-    src = "import torch as th\n\n@th.jit.script\ndef f(x):\n    return x\n"
-    assert prepare_module_source(src).split("\n")[2].startswith("# @th.jit.script")
+def test_functions_of_runs_nothing_and_keeps_literal_defaults(tmp_path):
+    marker = tmp_path / "ran"
+    src = (
+        f"open({str(marker)!r}, 'w').write('x')\n"
+        f"def helper(x, k: float = 2.5, *, n: int = 3):\n    return x\n"
+    )
+    fns = functions_of(src, parse_source(src), "t")
+    assert not marker.exists()
+    assert fns["helper"].__defaults__ == (2.5,) and fns["helper"].__kwdefaults__ == {"n": 3}
+    assert fns["helper"].__globals__["__builtins__"] == {}
+    assert set(fns["helper"].__globals__) == {"__builtins__", "helper"}
 
 
 def test_call_picks_args_from_state(good, humanoid_state):
@@ -104,7 +111,28 @@ def test_script_function_is_torchscript():
     def f(x: torch.Tensor) -> torch.Tensor:
         return x + 1.0
 
-    assert isinstance(script_function(f), torch.jit.ScriptFunction)
+    assert isinstance(script_function(f, {"torch": torch}.get), torch.jit.ScriptFunction)
+
+
+def test_graph_check_refuses_an_operation_outside_the_allowlist():
+    def saves(x: torch.Tensor) -> torch.Tensor:
+        torch.ops.aten.save(x, "/nonexistent/never")  # not run: compiled only
+        return x
+
+    def prints(x: torch.Tensor) -> torch.Tensor:
+        if bool(x.sum() > 0):
+            print(x)  # in a nested block
+        return x
+
+    with pytest.raises(UnsafeCodeError, match="`aten::save`"):
+        check_graph(torch.jit.script(saves), "saves")
+    with pytest.raises(UnsafeCodeError, match="`prim::Print`"):
+        check_graph(torch.jit.script(prints), "prints")
+    check_graph(torch.jit.script(lambda_free_good), "good")
+
+
+def lambda_free_good(x: torch.Tensor) -> torch.Tensor:
+    return torch.nn.functional.normalize(x, dim=-1).clamp(min=0.0) + x.abs().sum(-1, keepdim=True)
 
 
 def test_checks_run_before_any_file_is_written(humanoid_spec, tmp_path):
@@ -133,7 +161,7 @@ def test_bad_name_is_a_value_error(humanoid_spec, tmp_path):
 
 
 def test_compile_errors_name_the_line(humanoid_spec, tmp_path):
-    code = "def compute_reward(up_proj):\n    x = up_proj\n    return x.numpy(), {}\n"
+    code = "def compute_reward(up_proj):\n    x = up_proj\n    return x + 'a', {}\n"
     with pytest.raises(CompileError) as info:
         compile_reward(code, humanoid_spec, tmp_path, "c")
     assert info.value.line == 3
@@ -141,17 +169,13 @@ def test_compile_errors_name_the_line(humanoid_spec, tmp_path):
     assert 'File "c.py", line 3' in info.value.feedback
 
 
-def test_import_error_names_the_line(humanoid_spec, tmp_path):
-    # An annotation is evaluated when the module is imported.
+def test_an_undefined_annotation_is_refused_before_compiling(humanoid_spec, tmp_path):
     code = (
         "import torch\n\ndef helper(x: Foo):\n    return x\n\n"
         "def compute_reward(up_proj):\n    return up_proj, {}\n"
     )
-    with pytest.raises(
-        CompileError, match="Importing the code failed at line 3: NameError"
-    ) as info:
+    with pytest.raises(UnsafeCodeError, match="line 3: the annotation of parameter 'x' names `Foo`"):
         compile_reward(code, humanoid_spec, tmp_path, "c")
-    assert info.value.line == 3
 
 
 def test_dry_run_report(good, humanoid_state):
@@ -167,7 +191,8 @@ def test_dry_run_report(good, humanoid_state):
 
 
 def test_dry_run_leaves_the_state_alone(humanoid_spec, humanoid_state, tmp_path):
-    code = "def compute_reward(up_proj):\n    up_proj.mul_(0.0)\n    return up_proj, {}\n"
+    # x += y on a tensor is in place in TorchScript: the dry run sees the input change
+    code = "def compute_reward(up_proj):\n    up_proj += 1.0\n    return up_proj, {}\n"
     reward = compile_reward(code, humanoid_spec, tmp_path, "m")
     before = humanoid_state["up_proj"].clone()
     for isolation in ("process", "thread"):
@@ -262,7 +287,7 @@ def test_long_but_accepted_sum_compiles(ant_spec, ant_state, tmp_path):
 
 
 def test_recursion_in_torchscript_is_a_compile_error(humanoid_spec, tmp_path, monkeypatch):
-    def too_deep(fn):
+    def too_deep(fn, resolve):
         raise RecursionError("maximum recursion depth exceeded")
 
     monkeypatch.setattr("roska.reward.compile.script_function", too_deep)
@@ -270,20 +295,11 @@ def test_recursion_in_torchscript_is_a_compile_error(humanoid_spec, tmp_path, mo
         compile_reward(GOOD, humanoid_spec, tmp_path, "deep")
 
 
-def test_recursion_at_import_is_a_compile_error(humanoid_spec, tmp_path, monkeypatch):
-    def too_deep(self, fullname):
-        raise RecursionError("maximum recursion depth exceeded during compilation")
-
-    monkeypatch.setattr("roska.reward.compile._SourceOnlyLoader.get_code", too_deep)
-    with pytest.raises(CompileError, match="Importing the code failed: .*nested too deeply"):
-        compile_reward(GOOD, humanoid_spec, tmp_path, "deep")
-
-
 def test_recursion_anywhere_in_compiling_is_a_compile_error(humanoid_spec, tmp_path, monkeypatch):
     def too_deep(*args, **kwargs):
         raise RecursionError("maximum recursion depth exceeded")
 
-    monkeypatch.setattr("roska.reward.compile.prepare_module_source", too_deep)
+    monkeypatch.setattr("roska.reward.compile.functions_of", too_deep)
     with pytest.raises(CompileError, match="Compiling the code failed: .*nested too deeply"):
         compile_reward(GOOD, humanoid_spec, tmp_path, "deep")
 
