@@ -77,7 +77,7 @@ def _parser() -> argparse.ArgumentParser:
         "--out",
         type=Path,
         default=None,
-        help="directory for the compiled module (default: a temporary one)",
+        help="directory for the checked code and reply (default: a temporary one)",
     )
     check.add_argument("--name", default=None, help="candidate name (default: the file's stem)")
     check.add_argument("--function", default="compute_reward", help="the reward function's name")

@@ -326,3 +326,18 @@ def test_recursion_while_checking_the_output_is_a_dry_run_error(
     monkeypatch.setattr("roska.reward.compile._checked_output", too_deep)
     with pytest.raises(DryRunError, match="nested too deeply"):
         dry_run(good, humanoid_state, NUM_ENVS, isolation=isolation)
+
+
+def test_the_second_call_gets_copies_of_the_shared_tensors_too(humanoid_spec, humanoid_state,
+                                                               tmp_path):
+    # writes into a non-batched input only on the smaller batch of the second call
+    code = (
+        "def compute_reward(up_proj, dof_limits_lower):\n"
+        "    if up_proj.shape[0] < 16:\n"
+        "        dof_limits_lower += 1.0\n"
+        "    return up_proj * 1.0, {}\n"
+    )
+    reward = compile_reward(code, humanoid_spec, tmp_path, "shared")
+    before = humanoid_state["dof_limits_lower"].clone()
+    dry_run(reward, humanoid_state, NUM_ENVS, isolation="thread")  # in this process
+    assert torch.equal(humanoid_state["dof_limits_lower"], before)

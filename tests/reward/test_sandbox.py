@@ -371,3 +371,19 @@ def test_dense_tensor_api_stays_allowed(humanoid_spec):
         "return a + c, {'a': a}"
     )
     check_source(reward(body=body), humanoid_spec)
+
+
+def test_the_allowlist_holds_nothing_of_the_refused_kinds():
+    from roska.reward import allowlist
+
+    names = {p.rsplit(".", 1)[1] for p in allowlist.PATHS} | allowlist.ATTRIBUTES
+    assert not [n for n in names if n.endswith("_") or n.startswith("_")]  # in place, private
+    refused = {"empty", "empty_like", "new_empty", "rand", "randn", "rand_like", "normal",
+               "bernoulli", "multinomial", "save", "load", "manual_seed", "seed", "ops",
+               "set_grad_enabled", "storage", "data_ptr", "as_strided", "from_file", "numpy"}
+    assert not names & refused
+    ops = allowlist.GRAPH_OPS
+    for op in ("aten::save", "aten::empty", "aten::rand", "aten::normal", "aten::manual_seed",
+               "aten::set_grad_enabled", "prim::Print", "prim::PythonOp", "aten::as_strided",
+               "aten::set_", "prim::fork", "aten::bernoulli"):
+        assert op not in ops, op
