@@ -744,13 +744,13 @@ class _Checker:
                 )
 
     def _check_new_name(self, node: ast.AST, name: str, what: str) -> None:
-        """A name the code binds: no dunder, no builtin's name."""
+        """A name the code binds: no dunder, not the name of a refused builtin. (Shadowing an
+        allowed builtin, ``sum = ...``, is harmless: checks and compiler both look locally
+        first.)"""
         if _is_dunder(name):
             self.flag(node, f"the {what} '{name}' is not allowed (dunder)")
         elif name == "print" or name in FORBIDDEN_BUILTINS:
             self.flag(node, f"the {what} '{name}' is not allowed (a builtin's name)")
-        elif name in BUILTINS:
-            self.flag(node, f"the {what} '{name}' shadows the builtin '{name}': choose another")
 
     def _check_local_name(self, node: ast.AST, name: str, what: str) -> None:
         """A name a function binds: as :meth:`_check_new_name`, and no module-level name."""
