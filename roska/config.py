@@ -11,10 +11,11 @@ import copy
 import dataclasses
 import functools
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
+
+from roska.resources import resource_dir
 
 #: The scale budgets a method row may name (``scale.epochs_<name>``); ``best_first`` is
 #: ``epochs_best_first``, or ``epochs_best`` when that is 0.
@@ -25,7 +26,7 @@ FEEDBACK = ("best", "winner")
 #: What a fixed-reward row's ``method.epochs`` may name (or a positive epoch count).
 EPOCHS = ("t_eureka", "sequential", "tts")
 #: The package's config directory (Hydra's ``config_path`` of :mod:`roska.main`).
-CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
+CONF_DIR = resource_dir("conf")
 
 
 class ConfigError(ValueError):

@@ -29,7 +29,14 @@ from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from roska.config import Config, ConfigError, register_configs, row_dir_name, to_dataclass
+from roska.config import (
+    CONF_DIR,
+    Config,
+    ConfigError,
+    register_configs,
+    row_dir_name,
+    to_dataclass,
+)
 from roska.envs import task_card, task_class
 from roska.evolution.executors import make_executor
 from roska.evolution.orchestrator import CoEvolution, RoundFailed
@@ -201,7 +208,7 @@ def stop_with_launcher() -> bool:
     return die_with_parent(launcher.pid)
 
 
-@hydra.main(config_path="../conf", config_name="config", version_base="1.3")
+@hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
 def main(dcfg: DictConfig) -> float:
     stop_with_launcher()
     try:

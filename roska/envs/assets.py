@@ -4,19 +4,20 @@ from __future__ import annotations
 
 import importlib.util
 import os
-from pathlib import Path
 
 import gymnasium
 
-#: roska's own MJCF assets (``<repo>/envs_assets``)
-ASSETS_DIR = Path(__file__).resolve().parents[2] / "envs_assets"
+from roska.resources import resource_dir
+
+#: roska's own MJCF assets (``envs_assets/`` of the checkout or the installed package)
+ASSETS_DIR = resource_dir("envs_assets")
 
 
 def roska_asset(filename: str) -> str:
     """Path of one of roska's own MJCF files in ``envs_assets/``."""
     path = ASSETS_DIR / filename
     if not path.exists():
-        raise FileNotFoundError(f"{path} not found: roska's assets live in <repo>/envs_assets")
+        raise FileNotFoundError(f"{path} not found: roska's assets live in {ASSETS_DIR}")
     return str(path)
 
 

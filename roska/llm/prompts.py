@@ -27,6 +27,7 @@ from typing import Any
 
 from roska.llm.base import DesignContext, DesignRequest
 from roska.llm.feedback import FeedbackStats, summarize
+from roska.resources import resource_dir
 
 #: the templates roska ships
 TEMPLATES = (
@@ -43,15 +44,12 @@ class PromptError(ValueError):
 
 
 def default_prompts_dir() -> Path:
-    """The ``prompts/`` directory at the repository's top level (next to the ``roska`` package).
-
-    ``roska`` is a namespace package (no ``__init__.py``, so no ``roska.__file__``): the
-    directory is found from this module's own path, ``roska/llm/prompts.py``.
+    """roska's ``prompts/`` directory (of the checkout, or inside the installed package).
 
     Returns:
-        Path: ``<repo>/prompts``.
+        Path: the directory (:func:`roska.resources.resource_dir`).
     """
-    return Path(__file__).resolve().parents[2] / "prompts"
+    return resource_dir("prompts")
 
 
 def _dir(prompts_dir: str | Path | None) -> Path:
