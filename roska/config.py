@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import difflib
 import functools
+import typing
 from dataclasses import dataclass, field
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig
 
 from roska.resources import resource_dir
 
@@ -754,3 +757,64 @@ def to_dataclass(cfg: Any) -> Config:
         raise ConfigError("the config was not composed from roska_schema")
     obj.validate()
     return obj
+
+
+def _schema_fields(cls: Any) -> dict[str, Any]:
+    """``{field: its type}`` of a dataclass schema (types resolved)."""
+    hints = typing.get_type_hints(cls)
+    return {f.name: hints.get(f.name) for f in dataclasses.fields(cls)}
+
+
+def _closest(name: str, names: Any) -> str:
+    close = difflib.get_close_matches(name, sorted(names), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def check_override_keys(argv: Any) -> None:
+    """Refuse a command-line override whose top-level key is not a key of the config.
+
+    ``tsk=ant`` and ``+tsk=ant`` alike (Hydra would refuse the first with a hint to write the
+    second, which it then accepts, and the key would be ignored). Group options
+    (``+study=cpu``, ``hydra/launcher=joblib``) and flags pass; deeper keys are checked after
+    composition (:func:`check_config_keys`).
+
+    Raises:
+        ConfigError: naming the key and the closest known one.
+    """
+    known = set(_schema_fields(Config)) | {"hydra"}
+    groups = {p.name for p in CONF_DIR.iterdir() if p.is_dir()}
+    for arg in argv:
+        if arg.startswith("-") or ("=" not in arg and not arg.startswith("~")):
+            continue
+        key = arg.split("=", 1)[0].lstrip("+~")
+        root = key.split(".")[0].split("/")[0].strip()
+        if root and root not in known and root not in groups:
+            raise ConfigError(
+                f"unknown key '{root}' in `{arg}`{_closest(root, known | groups)}; the keys are "
+                + ", ".join(sorted(known - {"hydra"}))
+            )
+
+
+def check_config_keys(cfg: Any) -> None:
+    """Refuse keys of a composed config that its schema does not have (at any depth).
+
+    Catches what ``+key=value`` or a config file of your own added: the typed config would
+    drop it silently.
+
+    Raises:
+        ConfigError: naming the key's full path and the closest known one.
+    """
+    def walk(node: Any, schema: Any, prefix: str) -> None:
+        fields = _schema_fields(schema)
+        for key in node.keys() if isinstance(node, DictConfig) else ():
+            if key not in fields:
+                raise ConfigError(
+                    f"unknown key '{prefix}{key}'{_closest(str(key), fields)}; the keys of "
+                    f"{prefix.rstrip('.') or 'the config'} are " + ", ".join(sorted(fields))
+                )
+            sub = fields[key]
+            if dataclasses.is_dataclass(sub):
+                walk(node[key], sub, f"{prefix}{key}.")
+
+    walk(cfg, Config, "")
+

@@ -16,9 +16,12 @@ overrides that do not change the experiment, and a finished run's resume reports
 from __future__ import annotations
 
 import logging
+import math
 import multiprocessing as mp
 import os
 import secrets
+import shutil
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -33,6 +36,8 @@ from roska.config import (
     CONF_DIR,
     Config,
     ConfigError,
+    check_config_keys,
+    check_override_keys,
     register_configs,
     row_dir_name,
     to_dataclass,
@@ -47,7 +52,13 @@ from roska.procs import die_with_parent, fix_torch_threads
 from roska.publish import publish, published_summary
 from roska.records import CorruptRecord, RecordError, Summary
 from roska.rl.loggers import close_logger, make_logger_for
-from roska.rundir import RunLock, check_new_run_dir, holds_run_of, resume_config
+from roska.rundir import (
+    RunLock,
+    check_new_run_dir,
+    describe_run_dir,
+    holds_run_of,
+    resume_config,
+)
 
 log = logging.getLogger(__name__)
 
@@ -208,12 +219,62 @@ def stop_with_launcher() -> bool:
     return die_with_parent(launcher.pid)
 
 
-@hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
-def main(dcfg: DictConfig) -> float:
-    stop_with_launcher()
+def announce(cfg: Config, run_dir: Path, resumed: bool) -> str:
+    """The first line a run prints: what runs, and where (for a resume: what it holds)."""
+    what = f"{cfg.task.name} {cfg.method.name} scale={cfg.scale.name} seed={cfg.seed}"
+    if not resumed:
+        return f"roska: {what} -> {run_dir}"
+    return f"roska: resuming {what} in {run_dir} ({describe_run_dir(run_dir)})"
+
+
+def _remove_unused(hydra_dir: Path, run_dir: Path | None) -> None:
+    """Remove Hydra's output directory when no run used it: a start that failed before the run
+    wrote anything, or a ``resume=DIR`` (which runs in DIR). Only a directory holding nothing
+    but Hydra's own files (``.hydra/``, the job's log) and an unused lock is removed, then its
+    parents while they are empty, up to the working directory."""
+    if run_dir is not None and run_dir == hydra_dir and (hydra_dir / "config.yaml").exists():
+        return
+    if not hydra_dir.is_dir() or not set(os.listdir(hydra_dir)) <= _HYDRA_ONLY | {
+        f"{HydraConfig.get().job.name}.log"
+    }:
+        return
+    shutil.rmtree(hydra_dir, ignore_errors=True)
+    cwd = Path.cwd().resolve()
+    parent = hydra_dir.resolve().parent
+    while parent != cwd and cwd in parent.parents and not any(parent.iterdir()):
+        parent.rmdir()
+        parent = parent.parent
+
+
+#: what Hydra (and an unused run lock) leaves in an output directory no run wrote to
+_HYDRA_ONLY = frozenset({".hydra", ".lock"})
+
+
+def main() -> float:
+    """``python -m roska.main`` / ``roska-train``: checks the command line's keys, then runs
+    :func:`hydra_main` under Hydra."""
     try:
+        check_override_keys(sys.argv[1:])
+    except ConfigError as err:
+        raise SystemExit(f"roska: ConfigError: {err}") from None
+    return hydra_main()
+
+
+@hydra.main(config_path=str(CONF_DIR), config_name="config", version_base="1.3")
+def hydra_main(dcfg: DictConfig) -> float:
+    stop_with_launcher()
+    hydra_dir = Path(HydraConfig.get().runtime.output_dir)
+    run_dir = None
+    try:
+        check_config_keys(dcfg)
         cfg, run_dir, resumed = resolve(dcfg)
+        print(announce(cfg, run_dir, resumed), flush=True)
         s = run(cfg, run_dir, resumed)
+    except KeyboardInterrupt:
+        where = f" python -m roska.main resume={run_dir}" if run_dir is not None else ""
+        print(f"\nroska: interrupted; nothing finished is lost. Continue with:{where}",
+              file=sys.stderr, flush=True)
+        raise SystemExit(130) from None
     except REPORTED as err:
         message = f"roska: {type(err).__name__}: {err}"
         if HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN:
@@ -222,11 +283,23 @@ def main(dcfg: DictConfig) -> float:
             log.error(message)
             raise RunFailedError(message) from None
         raise SystemExit(message) from None
-    print(
-        f"{s.task} {s.method} scale={s.scale} seed={s.seed}: "
+    finally:
+        _remove_unused(hydra_dir, run_dir)
+    print(final_line(s, run_dir))
+    return float(s.mts)
+
+
+def final_line(s: Summary, run_dir: Path) -> str:
+    """The last line of a run: its held-out score first (the number to read), then the MTS."""
+    held = ""
+    if not math.isnan(s.eval_score):
+        lo, hi = s.eval_ci95 if s.eval_ci95 else (math.nan, math.nan)
+        held = (f"held-out {s.eval_score:.4f} (95% CI [{lo:.4f}, {hi:.4f}], {s.eval_episodes} "
+                "episodes), ")
+    return (
+        f"{s.task} {s.method} scale={s.scale} seed={s.seed}: {held}"
         f"MTS = {s.mts:.4f} (TTS {s.tts_epochs} epochs) -> {run_dir}"
     )
-    return float(s.mts)
 
 
 register_configs()

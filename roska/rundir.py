@@ -288,3 +288,31 @@ __all__ = [
     "load_saved_config",
     "resume_config",
 ]
+
+
+def describe_run_dir(run_dir: Path) -> str:
+    """What a run directory holds, in a few words, for the line a resume starts with.
+
+    E.g. ``"2 batches asked; 5 jobs finished, 1 to continue from its checkpoint; finished
+    before"`` (nothing is read but file names and ``summary.json``'s status).
+    """
+    run_dir = Path(run_dir)
+    batches = len(list((run_dir / "rounds").glob("b*"))) if (run_dir / "rounds").is_dir() else 0
+    jobs = run_dir / "jobs"
+    done = len(list(jobs.glob("*/result.json"))) if jobs.is_dir() else 0
+    partial = [
+        p for p in (jobs.glob("*/checkpoint.pt") if jobs.is_dir() else [])
+        if not (p.parent / "result.json").exists()
+    ]
+    parts = [f"{batches} batch{'es' if batches != 1 else ''} asked",
+             f"{done} job{'s' if done != 1 else ''} finished"]
+    if partial:
+        parts[-1] += f", {len(partial)} to continue from its checkpoint"
+    summary = run_dir / "summary.json"
+    if summary.exists():
+        try:
+            status = json.loads(summary.read_text()).get("status", "")
+        except (OSError, ValueError):
+            status = "unreadable"
+        parts.append(f"summary: {status}")
+    return "; ".join(parts)

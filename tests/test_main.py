@@ -42,10 +42,17 @@ def test_default_main_job_is_roska_and_runs_at_smoke_scale(tmp_path):
     assert set(summary) == SUMMARY_KEYS
     assert summary["eval_episodes"] == 8 and summary["eval_score"] is not None
     assert (tmp_path / "best" / "reward.py").exists()
-    # resume on a finished run loads everything and reports the same result
+    assert p.stdout.splitlines()[0] == f"roska: ant roska scale=smoke seed=0 -> {tmp_path}"
+    last = p.stdout.splitlines()[-1]
+    assert last.startswith(f"ant roska scale=smoke seed=0: held-out {summary['eval_score']:.4f}")
+    # resume on a finished run loads everything and reports the same result, in its own
+    # directory: Hydra's directory for the resume is not left behind
     q = _run(f"resume={tmp_path}", "progress=false", f"hydra.run.dir={tmp_path}/again", cwd=ROOT)
     assert q.returncode == 0, q.stderr[-3000:]
+    assert q.stdout.startswith(f"roska: resuming ant roska scale=smoke seed=0 in {tmp_path} (")
+    assert "2 batches asked" in q.stdout.splitlines()[0]
     assert json.loads((tmp_path / "summary.json").read_text())["mts"] == summary["mts"]
+    assert not (tmp_path / "again").exists()
 
 
 @pytest.mark.parametrize("task, method", [("humanoid", "human"), ("ant", "sparse")])
@@ -323,3 +330,69 @@ def test_logger_wandb_without_the_extra_fails_at_start_up_naming_it(monkeypatch)
         to_dataclass(cfg)  # before anything runs or is written
     with pytest.raises(ConfigError, match=re.escape("pip install 'roska[wandb]'")):
         loggers.make_logger_for("wandb", Path("unused"))
+
+
+@pytest.mark.parametrize("override", ["tsk=ant", "+tsk=ant", "+task.nme=ant", "sed=3"])
+def test_a_misspelt_key_fails_naming_the_key_and_leaves_no_directory(tmp_path, override):
+    p = _run(override, "scale=smoke", cwd=tmp_path)
+    assert p.returncode == 1
+    key = {"sed=3": "seed", "+task.nme=ant": "name"}.get(override, "task")
+    assert f"(did you mean '{key}'?)" in p.stderr
+    assert "Traceback" not in p.stderr
+    assert not (tmp_path / "outputs").exists()
+
+
+def test_a_failed_start_leaves_no_directory(tmp_path):
+    p = _run("task.name=antt", "scale=smoke", cwd=tmp_path)
+    assert p.returncode == 1 and "unknown task 'antt'" in p.stderr
+    assert not (tmp_path / "outputs").exists()
+
+
+def test_override_keys_are_checked_before_hydra_composes():
+    from roska.config import ConfigError, check_override_keys
+
+    check_override_keys(["-m", "task=ant", "+study=cpu", "hydra/launcher=joblib", "seed=1,2",
+                         "ppo.lr=1e-3", "hydra.run.dir=x", "--cfg", "job"])
+    for bad, near in (("tsk=ant", "task"), ("+tsk=ant", "task"), ("~mthod", "method"),
+                      ("++sed=2", "seed")):
+        with pytest.raises(ConfigError, match=rf"unknown key .* \(did you mean '{near}'\?\)"):
+            check_override_keys([bad])
+
+
+def test_composed_keys_are_checked_against_the_schema():
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from roska.config import CONF_DIR, ConfigError, check_config_keys, register_configs
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        cfg = compose("config")
+    check_config_keys(cfg)
+    OmegaConf.update(cfg, "scale.epochs_bogus", 3, force_add=True)  # what Hydra's + does
+    with pytest.raises(ConfigError, match=r"unknown key 'scale.epochs_bogus'"):
+        check_config_keys(cfg)
+
+
+@pytest.mark.process
+def test_ctrl_c_prints_one_line_with_the_resume_command(tmp_path):
+    import signal
+
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
+    env["LITELLM_LOCAL_MODEL_COST_MAP"] = "True"
+    p = subprocess.Popen(
+        [sys.executable, "-m", "roska.main", "scale=smoke", "progress=false"], cwd=tmp_path,
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    first = p.stdout.readline()  # printed before training starts
+    run_dir = first.strip().rsplit(" -> ", 1)[1]
+    import time
+
+    time.sleep(6)  # in the middle of batch 0's jobs
+    os.killpg(p.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err[-2000:]
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) <= 5 and "Traceback" not in err, err[-2000:]
+    assert lines[-1].endswith(f"python -m roska.main resume={run_dir}")

@@ -24,6 +24,7 @@ import dataclasses
 import math
 import multiprocessing as mp
 import os
+import signal
 import statistics
 import time
 import traceback
@@ -78,6 +79,9 @@ def _worker_main(
 ) -> None:
     """A worker's life: jobs in, results out, until ``None`` or the parent's death."""
     die_with_parent(parent_pid)
+    # Ctrl-C reaches the whole process group: the run handles it (and stops its workers), a
+    # worker printing its own KeyboardInterrupt traceback would only bury the run's one line
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     limit_memory(memory_bytes)
     fix_torch_threads(threads)  # the run's torch_threads, whatever OMP_NUM_THREADS says
     ceiling = f"{memory_bytes / 2**30:.1f} GB" if memory_bytes else "no"

@@ -609,6 +609,7 @@ def _in_child(job: Callable[[], DryRunReport], timeout_s: float, memory_limit_mb
         code = 0
         try:
             die_with_parent(parent)  # a run killed with -9 mid-dry-run leaves no child spinning
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
             os.close(r)
             # TorchScript optimises at the first calls and warns about what it sees; the parent
             # gets the verdict, so the child stays quiet.
