@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from tqdm import tqdm
 
 from roska.envs.base import BatchedTask
 from roska.rl.checkpoint import LoadedPolicy, PolicyLoadError, load_policy
@@ -120,6 +121,29 @@ class VideoRecorder:
         self.renderer.close()
 
 
+class _Progress:
+    """A progress bar over the evaluation's rounds (stderr; only on a terminal), steps as its
+    postfix: ``play`` is otherwise silent for seconds, ``--video`` for minutes."""
+
+    def __init__(self, rounds: int, desc: str, then: Any = None) -> None:
+        self.bar = tqdm(total=rounds, unit="round", desc=desc, disable=None, leave=False)
+        self.then, self.round, self.steps = then, 0, 0
+
+    def __call__(self, round_: int, live: torch.Tensor) -> None:
+        if round_ > self.round:
+            self.bar.update(round_ - self.round)
+            self.round = round_
+        self.steps += 1
+        if self.steps % 50 == 0:
+            self.bar.set_postfix(steps=self.steps, refresh=False)
+        if self.then is not None:
+            self.then(round_, live)
+
+    def close(self) -> None:
+        self.bar.update(self.bar.total - self.round)
+        self.bar.close()
+
+
 def play(
     policy: LoadedPolicy,
     episodes: int = 8,
@@ -144,16 +168,20 @@ def play(
         raise ValueError(f"--num-envs must be >= 1, got {k}")
     task = policy.make_task(k, seed=None, nthread=nthread)
     recorder = None
+    rounds = math.ceil(episodes / k)
     try:
         if video is not None:
             rate = fps if fps is not None else round(1.0 / task.dt)
             recorder = VideoRecorder(task, video, rate, width, height)
-        ev = evaluate_policy(policy.state, task, policy.ppo, episodes, seed, on_step=recorder)
+        progress = _Progress(rounds, "recording" if recorder else "playing", then=recorder)
+        try:
+            ev = evaluate_policy(policy.state, task, policy.ppo, episodes, seed, on_step=progress)
+        finally:
+            progress.close()
     finally:
         if recorder is not None:
             recorder.close()
         task.close()
-    rounds = math.ceil(episodes / k)
     report: dict[str, Any] = {
         "task": policy.task_name,
         "checkpoint": str(policy.path),

@@ -331,8 +331,10 @@ def test_inconsistent_and_partial_runs_are_reported_not_fatal(tmp_path):
     assert "not found" in md and "no diff, a file is missing" in md
     assert "ant (scale=smoke): not computed, no sparse runs" in md
     assert "`method.bo_evaluations` differs: 12 vs 3" in md
-    assert "seed 0 occurs in 2 runs (ant_human_smoke_s0, ant_human_smoke_s0_2)" in md
-    assert str(twin) in md
+    # the same seed twice is one sample: the second run is skipped, named, and n counts seeds
+    assert f"`{twin}`: another run of ant human smoke seed 0" in md
+    runs, _ = find_runs([root])
+    assert [r.seed for r in runs if r.method == "human"] == [0]
     assert (tmp_path / "rep" / "curves_ant.png").exists()
 
 
@@ -352,8 +354,11 @@ def test_cli_prints_the_path_and_fails_without_runs(sweep, tmp_path, capsys):
     assert capsys.readouterr().out.strip() == str(tmp_path / "o" / "report.md")
     empty = tmp_path / "empty"
     empty.mkdir()
-    assert report_main([str(empty), "--out", str(tmp_path / "o2")]) == 1
-    assert "No finished runs" in (tmp_path / "o2" / "report.md").read_text()
+    old = tmp_path / "o" / "report.md"
+    before = old.read_text()
+    assert report_main([str(empty), "--out", str(tmp_path / "o")]) == 1
+    assert old.read_text() == before  # nothing written: the earlier report is kept
+    assert "no finished runs found: nothing written" in capsys.readouterr().err
 
 
 def test_report_on_a_real_smoke_run(tmp_path):

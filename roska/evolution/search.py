@@ -467,19 +467,26 @@ class SCBO:
         from gpytorch.mlls import ExactMarginalLogLikelihood
 
         bounds = torch.tensor([[0.0], [1.0]], dtype=torch.float64)
-        model = SingleTaskGP(
-            X,
-            Y,
-            input_transform=Normalize(d=1, bounds=bounds),
-            outcome_transform=Standardize(m=1),
-        )
-        mll = ExactMarginalLogLikelihood(model.likelihood, model)
-        try:
-            fit_gpytorch_mll(mll)
-        except ModelFittingError as e:  # keep the prior hyperparameters rather than abort the run
-            warnings.warn(
-                f"SC-BO: GP fit failed ({e}); using the default hyperparameters", stacklevel=3
+        with warnings.catch_warnings():
+            # Trials that all scored the same (a hand that never reaches a goal: all 0) make
+            # BoTorch warn, at every trial, that the outcomes are not standardised; the GP is
+            # then flat, which is what such scores say. Not worth a line per trial.
+            warnings.filterwarnings(
+                "ignore", message=r"Data \(outcome observations\) is not standardized"
             )
+            model = SingleTaskGP(
+                X,
+                Y,
+                input_transform=Normalize(d=1, bounds=bounds),
+                outcome_transform=Standardize(m=1),
+            )
+            mll = ExactMarginalLogLikelihood(model.likelihood, model)
+            try:
+                fit_gpytorch_mll(mll)
+            except ModelFittingError as e:  # keep the prior hyperparameters, not abort the run
+                warnings.warn(
+                    f"SC-BO: GP fit failed ({e}); using the default hyperparameters", stacklevel=3
+                )
         model.eval()
         return model
 

@@ -52,6 +52,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"error: {err}", file=sys.stderr)
             return 2
     runs, skipped = find_runs(args.runs)
+    if not runs:  # nothing to report: write nothing (an old report stays as it was)
+        for note in skipped:
+            print(f"skipped {note}", file=sys.stderr)
+        print("no finished runs found: nothing written"
+              + (f"; {readme} left as it is" if readme is not None else ""), file=sys.stderr)
+        return 1
     if args.check:  # nothing written beside the README: the report goes to a temporary folder
         with tempfile.TemporaryDirectory() as tmp:
             md = write_report(runs, skipped, args.runs, tmp, readme, figures_at=args.out)
@@ -62,10 +68,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(md)
     for note in skipped:
         print(f"skipped {note}", file=sys.stderr)
-    if not runs:
-        if readme is not None:
-            print(f"no finished runs: {readme} left as it is", file=sys.stderr)
-        return 1
     if args.readme:
         changed = write_readme(readme, section)
         print(f"{readme}: results section {'rewritten' if changed else 'unchanged'}",

@@ -270,7 +270,9 @@ def find_runs(paths: Iterable[str | Path]) -> tuple[list[Run], list[str]]:
         paths: run directories or sweep directories.
 
     Returns:
-        The runs (ordered by path, each once) and the notes on what was skipped.
+        The runs (ordered by path, each once, and one per task, method, scale and seed: a
+        later run of a seed is skipped with a note, so ``n`` counts seeds) and the notes on
+        what was skipped.
     """
     runs: dict[Path, Run] = {}
     skipped: list[str] = []
@@ -299,7 +301,19 @@ def find_runs(paths: Iterable[str | Path]) -> tuple[list[Run], list[str]]:
                 dirnames[:] = [x for x in dirnames if not x.startswith(".")]
         if not found:
             skipped.append(f"`{root}`: no run directories found")
-    ordered = [runs[k] for k in sorted(runs)]
+    ordered: list[Run] = []
+    first: dict[tuple[str, str, str, int], Run] = {}
+    for k in sorted(runs):
+        run = runs[k]
+        key = (run.task, run.method, run.scale, run.seed)
+        if key in first:  # a seed is one sample, however often it ran
+            skipped.append(
+                f"`{run.path}`: another run of {run.task} {run.method} {run.scale} seed "
+                f"{run.seed}; `{first[key].path}` (the first by path) is the one counted"
+            )
+            continue
+        first[key] = run
+        ordered.append(run)
     label_runs(ordered)
     return ordered, skipped
 
@@ -334,17 +348,12 @@ def _flatten(obj: Any, prefix: str = "") -> dict[str, str]:
 def group_differences(runs: Sequence[Run]) -> list[str]:
     """How runs meant to be seeds of one setting differ (one sentence each).
 
-    Names seeds that occur more than once, runs without a config, and every config key whose
-    value differs (except seeds, resumption, logging, executors and thread counts).
+    Names runs without a config, and every config key whose value differs (except seeds,
+    resumption, logging, executors and thread counts). A seed occurs once per setting:
+    :func:`find_runs` keeps the first run of each.
     """
     with_cfg = [r for r in runs if r.config is not None]
     notes = []
-    seeds: dict[str, list[str]] = {}
-    for r in runs:
-        seeds.setdefault(str(r.seed), []).append(r.label)
-    for seed, labels in seeds.items():
-        if len(labels) > 1:
-            notes.append(f"seed {seed} occurs in {len(labels)} runs ({', '.join(labels)})")
     if 0 < len(with_cfg) < len(runs):
         missing = ", ".join(r.label for r in runs if r.config is None)
         notes.append(f"no `config.yaml` in {missing}: its budget cannot be compared")
