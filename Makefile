@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 export LITELLM_LOCAL_MODEL_COST_MAP := True
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint bench setup clean study
+.PHONY: demo test test-all docs lint bench setup clean study
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -18,14 +18,28 @@ $(VENV)/.test-installed: $(VENV)/.installed
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[dev,sb3,video,onnx,sweep,wandb,cluster,ray]'
 	touch $@
 
+$(VENV)/.docs-installed: $(VENV)/.installed
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[docs]'
+	touch $@
+
+# the docs site, strictly (a broken link or an unreadable docstring fails), into site/
+docs: $(VENV)/.docs-installed
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet
+
 setup: $(VENV)/.installed
 
 demo: $(VENV)/.installed
 	$(PY) -m roska.main $(ARGS)
 
+# the fast tier (pytest's default markers in pyproject.toml): a few minutes
 test: $(VENV)/.test-installed
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q $(ARGS)
+
+# every tier but `slow`: end-to-end runs, processes, cluster executors (what CI runs)
+test-all: $(VENV)/.test-installed
+	$(VENV)/bin/ruff check .
+	$(PY) -m pytest -q -m "not slow" $(ARGS)
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
@@ -37,7 +51,7 @@ $(VENV)/.study-installed: $(VENV)/.installed
 # the CPU study (README): trains what results/cpu/ lacks, then regenerates the README's section
 study: $(VENV)/.study-installed
 	$(PY) -m roska.main -m +study=cpu $(ARGS)
-	$(PY) -m roska.report results/cpu --out results/cpu/figures --readme README.md
+	$(PY) -m roska.report results/cpu --out docs/results/cpu/figures --readme docs/study.md
 
 $(VENV)/.bench: $(VENV)/.installed benchmarks/requirements.txt
 	$(PY) -m pip install --quiet -c constraints.txt -r benchmarks/requirements.txt
@@ -51,4 +65,4 @@ bench: $(VENV)/.bench
 	$(PY) benchmarks/checkpoint_cost.py --task humanoid
 
 clean:
-	rm -rf outputs multirun benchmarks/out
+	rm -rf outputs multirun benchmarks/out site

@@ -5,7 +5,7 @@ defaults:
   - task: ant
   - method: roska
   - llm: offline
-  - scale: small
+  - scale: smoke  # ~25 s here; scale=small (~30 min) is the first real experiment
   - _self_
 
 seed: 0

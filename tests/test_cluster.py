@@ -24,6 +24,8 @@ from roska.evolution.jobs import TrainJob, load_result, run_job
 from roska.evolution.orchestrator import CoEvolution
 from roska.records import JobResult, RewardSpec
 
+pytestmark = pytest.mark.cluster
+
 ROOT = Path(__file__).resolve().parents[1]
 TESTS = Path(__file__).resolve().parent
 

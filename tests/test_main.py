@@ -55,6 +55,7 @@ def test_default_main_job_is_roska_and_runs_at_smoke_scale(tmp_path):
     assert not (tmp_path / "again").exists()
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("task, method", [("humanoid", "human"), ("ant", "sparse")])
 def test_smoke_run_prints_mts_and_writes_records(tmp_path, task, method):
     run_dir = tmp_path / "run"
@@ -93,6 +94,7 @@ samples: 1
 """
 
 
+@pytest.mark.e2e
 def test_a_method_defined_outside_the_package_runs(tmp_path):
     conf = tmp_path / "myconf"
     (conf / "method").mkdir(parents=True)
@@ -114,6 +116,7 @@ def test_a_method_defined_outside_the_package_runs(tmp_path):
 # is in tests/test_metrics.py): its final policy trains 2 + 2 + (1 + 1 + 2) = 8 epochs in
 # sequence; its TTS is 2 x 2 + 2 + 2 x (12 x 1 + 1) + 2 = 34. The user row above (Eureka with
 # T_init extensions, 2 x 1 candidates): sequential T_eureka 4 + T_init 2 = 6, TTS 2 x 4 + 2 x 2.
+@pytest.mark.e2e
 @pytest.mark.parametrize(
     "overrides, epochs, label",
     [
@@ -142,6 +145,7 @@ def test_a_baseline_trains_the_compared_rows_planned_epochs(tmp_path, overrides,
     assert len(json.loads(job.read_text())["records"]) == epochs
 
 
+@pytest.mark.e2e
 def test_multirun_sweeps_seeds(tmp_path):
     p = _run(
         "-m", "task=ant", "method=human", "scale=smoke", "progress=false", "seed=0,1",
@@ -153,6 +157,7 @@ def test_multirun_sweeps_seeds(tmp_path):
     assert sorted(json.loads(s.read_text())["seed"] for s in summaries) == [0, 1]
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize(
     "override, message",
     [
@@ -216,6 +221,7 @@ def report_threads(job, progress):
     return JobResult(key=job.key, status="ok", reason=str(torch.get_num_threads()))
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("omp", ["1", "2"])
 def test_workers_fix_torch_threads_whatever_omp_num_threads_says(tmp_path, monkeypatch, omp):
     from roska.config import PPOConfig, TaskConfig
@@ -237,6 +243,7 @@ def test_workers_fix_torch_threads_whatever_omp_num_threads_says(tmp_path, monke
     assert res.reason == "3"
 
 
+@pytest.mark.e2e
 @pytest.mark.skipif(not _installed("hydra_plugins.hydra_joblib_launcher"),
                     reason="the sweep extra (hydra-joblib-launcher) is not installed")
 def test_a_seed_gives_the_same_mts_under_the_basic_and_the_joblib_launcher(tmp_path):
@@ -256,6 +263,7 @@ def test_a_seed_gives_the_same_mts_under_the_basic_and_the_joblib_launcher(tmp_p
     assert mts["joblib1"] == mts["joblib2"] == mts["basic"], mts
 
 
+@pytest.mark.e2e
 def test_run_level_records_in_tensorboard_and_csv(tmp_path):
     run_dir = tmp_path / "run"
     p = _run(
@@ -296,6 +304,7 @@ def test_run_level_records_in_tensorboard_and_csv(tmp_path):
     assert "ppo.lr: " in hparams and "torch_threads: 1" in hparams
 
 
+@pytest.mark.e2e
 @pytest.mark.skipif(not _installed("wandb"), reason="the wandb extra is not installed")
 def test_logger_wandb_writes_an_offline_run(tmp_path):
     run_dir = tmp_path / "run"
@@ -332,6 +341,7 @@ def test_logger_wandb_without_the_extra_fails_at_start_up_naming_it(monkeypatch)
         loggers.make_logger_for("wandb", Path("unused"))
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("override", ["tsk=ant", "+tsk=ant", "+task.nme=ant", "sed=3"])
 def test_a_misspelt_key_fails_naming_the_key_and_leaves_no_directory(tmp_path, override):
     p = _run(override, "scale=smoke", cwd=tmp_path)
@@ -342,6 +352,7 @@ def test_a_misspelt_key_fails_naming_the_key_and_leaves_no_directory(tmp_path, o
     assert not (tmp_path / "outputs").exists()
 
 
+@pytest.mark.e2e
 def test_a_failed_start_leaves_no_directory(tmp_path):
     p = _run("task.name=antt", "scale=smoke", cwd=tmp_path)
     assert p.returncode == 1 and "unknown task 'antt'" in p.stderr

@@ -20,6 +20,8 @@ from roska.rl.checkpoint import (
 )
 from roska.rl.evaluate import evaluate_policy
 
+pytestmark = pytest.mark.e2e
+
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -361,6 +361,7 @@ def test_cli_prints_the_path_and_fails_without_runs(sweep, tmp_path, capsys):
     assert "no finished runs found: nothing written" in capsys.readouterr().err
 
 
+@pytest.mark.e2e
 def test_report_on_a_real_smoke_run(tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.endswith("_API_KEY")}
     env.setdefault("LITELLM_LOCAL_MODEL_COST_MAP", "True")

@@ -132,6 +132,7 @@ def test_an_unfinished_run_is_not_published(tmp_path):
         publish(tmp_path / "run", tmp_path / "out")
 
 
+@pytest.mark.e2e
 def test_the_study_command_publishes_skips_what_is_present_and_resumes(tmp_path):
     """One sweep of two smoke runs, then the same command again."""
     common = ["scale=smoke", "task=ant", "method=sparse,human_seq", "seed=0",
@@ -160,6 +161,7 @@ def test_the_study_command_publishes_skips_what_is_present_and_resumes(tmp_path)
     assert {d.name: Summary.load(d / "summary.json").mts for d in results.iterdir()} == mts
 
 
+@pytest.mark.e2e
 def test_a_run_directory_of_another_config_is_refused_by_resume_auto(tmp_path):
     run_dir = tmp_path / "run"
     cfg, _ = _smoke_run(tmp_path, run_dir)
@@ -174,6 +176,7 @@ def test_a_run_directory_of_another_config_is_refused_by_resume_auto(tmp_path):
         holds_run_of(run_dir, other)
 
 
+@pytest.mark.e2e
 def test_one_failing_job_of_a_joblib_sweep_leaves_the_others_running(tmp_path):
     p = subprocess.run(
         [sys.executable, "-m", "roska.main", "-m", "hydra/launcher=joblib",
@@ -188,6 +191,7 @@ def test_one_failing_job_of_a_joblib_sweep_leaves_the_others_running(tmp_path):
     assert len(done) == 1 and Summary.load(done[0]).status == "finished"
 
 
+@pytest.mark.process
 def test_a_sweeps_job_stops_with_the_sweeps_process(tmp_path):
     """SIGTERM to the Hydra process alone (a ``kill``, a scheduler's) stops the joblib worker
     training its job; before, the worker trained on, holding the run's lock."""
@@ -245,12 +249,14 @@ def test_the_study_runs_on_another_launcher_by_naming_it():
     assert cfg.hydra.sweeper.params.method.split(",") == METHODS
 
 
-def test_the_readmes_results_section_says_what_results_cpu_holds():
-    """The committed records and the README's generated section agree (regenerate with
-    ``python -m roska.report results/cpu --out results/cpu/figures --readme README.md``)."""
+@pytest.mark.e2e
+def test_the_study_pages_results_section_says_what_results_cpu_holds():
+    """The committed records and the study page's generated section agree (regenerate with
+    ``python -m roska.report results/cpu --out docs/results/cpu/figures --readme
+    docs/study.md``)."""
     p = subprocess.run(
-        [sys.executable, "-m", "roska.report", "results/cpu", "--out", "results/cpu/figures",
-         "--check", "README.md"],
+        [sys.executable, "-m", "roska.report", "results/cpu", "--out", "docs/results/cpu/figures",
+         "--check", "docs/study.md"],
         cwd=ROOT, capture_output=True, text=True, timeout=600,
     )
     assert p.returncode == 0, (p.stdout + p.stderr)[-4000:]

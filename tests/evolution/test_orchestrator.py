@@ -200,6 +200,7 @@ def test_resume_after_kill_gives_the_same_summary(tmp_path, roska_run):
     assert killed_s[0] + resumed.wall_s <= resumed.run_wall_s <= sum(entries)
 
 
+@pytest.mark.process
 def test_process_pool_gives_the_same_results(tmp_path, roska_run):
     cfg, _, sequential = roska_run
     ex = LocalPoolExecutor(2)

@@ -82,6 +82,7 @@ def compare(cases, noise: float):
     return {k: (float(np.mean(d)), float(np.mean(g))) for k, (d, g) in out.items()}
 
 
+@pytest.mark.e2e
 def test_scbo_beats_uniform_on_noisy_objectives():
     """SC-BO lands nearer the maximiser than uniform search with the same 12 evaluations.
 

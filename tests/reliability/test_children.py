@@ -8,9 +8,12 @@ import time
 import pytest
 from doubles import gone_within
 
+pytestmark = pytest.mark.process
+
 CODE = """
 import time
 from roska.reward.compile import _in_child
+
 print("ready", flush=True)
 _in_child(lambda: time.sleep(600), timeout_s=600, memory_limit_mb=100)
 """

@@ -40,12 +40,15 @@ from roska.records import (
 )
 from roska.rundir import RunDirError, RunLock, RunLocked, check_new_run_dir
 
+pytestmark = pytest.mark.process
+
 #: ROSKA with one candidate per batch: b00, its extension b00_winner, b01 (SC-BO), b01_winner
 ROSKA = ("method=roska", *FAST, "scale.samples=1")
 
 HOLD_LOCK = """
 import sys, time
 from roska.rundir import RunLock
+
 RunLock(sys.argv[1]).acquire()
 print("locked", flush=True)
 time.sleep(600)

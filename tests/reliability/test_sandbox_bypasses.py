@@ -298,6 +298,7 @@ def _compiled_lines(fn) -> dict[int, str]:
     return found
 
 
+@pytest.mark.e2e  # 15 s: the whole study's rewards
 def test_every_committed_reward_is_accepted_and_compiled_from_its_checked_text(tmp_path):
     from roska.envs import make_task
 

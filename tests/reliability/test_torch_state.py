@@ -104,6 +104,7 @@ def _job(tmp_path, key, check):
     )
 
 
+@pytest.mark.process
 def test_a_reward_that_turns_grad_off_cannot_fail_the_next_candidate(tmp_path):
     benign = reward_from_source(BENIGN, "ant", tmp_path / "cands", "benign", num_envs=4)
     benign_rec = record_check(benign, tmp_path / "cands" / "benign.check.json")

@@ -13,6 +13,8 @@ from roska.evolution.jobs import TrainJob, load_result
 from roska.evolution.workers import WorkerLimits, WorkerPoolExecutor
 from roska.records import RewardSpec
 
+pytestmark = pytest.mark.process
+
 
 def _job(tmp_path, key):
     return TrainJob(

@@ -113,6 +113,7 @@ def test_is_reply():
     assert not is_reply("def compute_reward(x):\n    return x, {}\n")
 
 
+@pytest.mark.e2e
 def test_module_entry_point(tmp_path):
     f = tmp_path / "reward.py"
     f.write_text(CODE)

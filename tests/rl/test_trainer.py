@@ -102,6 +102,7 @@ def test_sparse_reward_trains_on_task_score():
     assert rec.reward == pytest.approx(rec.task_score)
 
 
+@pytest.mark.e2e
 def test_ppo_beats_random_policy_on_ant():
     """40 epochs of 1024 frames on Gymnasium's ant under the sparse reward (30-60 s here).
 
