@@ -15,7 +15,6 @@ import time
 from pathlib import Path
 
 import pytest
-import ray
 import torch
 
 from roska.config import PPOConfig, TaskConfig, register_configs, to_dataclass
@@ -23,6 +22,8 @@ from roska.evolution.executors import RayExecutor, make_executor
 from roska.evolution.jobs import TrainJob, load_result, run_job
 from roska.evolution.orchestrator import CoEvolution
 from roska.records import JobResult, RewardSpec
+
+ray = pytest.importorskip("ray", reason="the ray extra is not installed")
 
 pytestmark = pytest.mark.cluster
 
