@@ -33,7 +33,8 @@ from omegaconf import OmegaConf
 from roska.config import PPOConfig
 from roska.envs import make_task
 from roska.reward.builtin import builtin_reward
-from roska.rl.trainer import PPOTrainer, torch_threads
+from roska.rl.trainer import PPOTrainer
+from roska.torch_state import torch_threads
 
 ROOT = Path(__file__).resolve().parents[1]
 

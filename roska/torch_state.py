@@ -3,7 +3,7 @@
 A worker process trains job after job, so anything one job leaves in torch's global state
 (grad mode, inference mode, anomaly detection, the deterministic-algorithms flag, the default
 dtype, the RNG) would be the next job's starting point, and its failure would be recorded as
-the next candidate's fault. :func:`clean_torch_state` gives each job the defaults and puts them
+the next candidate's fault. The intra-op thread count is set per block by :func:`torch_threads`. :func:`clean_torch_state` gives each job the defaults and puts them
 back after it; :class:`RewardStateGuard` tells, after a reward call, whether the call changed
 the part of that state a reward could reach (grad mode, the default dtype).
 """
@@ -77,6 +77,22 @@ def clean_torch_state(seed: int | None = None) -> Iterator[None]:
         _set_defaults()
 
 
+@contextlib.contextmanager
+def torch_threads(n: int | None) -> Iterator[None]:
+    """Run the block with ``n`` intra-op torch threads, then restore the count it found.
+
+    ``None`` or ``n <= 0``: leave the count as it is (a job's ``torch_threads=0``, a search
+    without a thread setting).
+    """
+    old = torch.get_num_threads()
+    if n is not None and n > 0:
+        torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old)
+
+
 class RewardStateGuard:
     """Whether a reward call left grad mode and the default dtype as it found them.
 
@@ -101,4 +117,4 @@ class RewardStateGuard:
         return " and ".join(what)
 
 
-__all__ = ["DEFAULTS", "RewardStateGuard", "TorchGlobals", "clean_torch_state"]
+__all__ = ["DEFAULTS", "RewardStateGuard", "TorchGlobals", "clean_torch_state", "torch_threads"]

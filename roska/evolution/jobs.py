@@ -38,8 +38,8 @@ from roska.records import JobResult, RewardSpec, SearchRecord
 from roska.reward.builtin import builtin_reward
 from roska.reward.pipeline import load_checked_reward
 from roska.rl.loggers import make_logger_for
-from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed, torch_threads
-from roska.torch_state import clean_torch_state
+from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed
+from roska.torch_state import clean_torch_state, torch_threads
 
 log = logging.getLogger(__name__)
 

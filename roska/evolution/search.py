@@ -24,7 +24,6 @@ import numbers
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -32,6 +31,7 @@ import numpy as np
 import torch
 
 from roska.records import TrialRecord
+from roska.torch_state import torch_threads
 
 __all__ = [
     "SCBO",
@@ -189,20 +189,6 @@ def _check_int(x: Any, name: str, minimum: int) -> int:
     if x < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {x}")
     return int(x)
-
-
-@contextmanager
-def _torch_threads(n: int | None):
-    """Sets torch's intra-op thread count to ``n`` (if not None) and restores it on exit."""
-    if n is None:
-        yield
-        return
-    previous = torch.get_num_threads()
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(previous)
 
 
 class _Recorder:
@@ -579,14 +565,14 @@ class SCBO:
         step = 0
         while len(rec.trials) < self.num_evaluations:
             t0 = time.perf_counter()
-            with _torch_threads(self.num_threads):
+            with torch_threads(self.num_threads):
                 alpha, kind, value = self._propose(rec.trials, step)
             overhead.append(time.perf_counter() - t0)
             rec(alpha, kind, value)
             step += 1
         # The record of the final GP (all data), for the plots.
         X, Y = self._train_data(rec.trials)
-        with _torch_threads(self.num_threads), torch.random.fork_rng(devices=[]):
+        with torch_threads(self.num_threads), torch.random.fork_rng(devices=[]):
             torch.manual_seed(self._step_seed(step))
             posterior = self._posterior(self._fit_gp(X, Y))
         return rec.result(posterior=posterior, overhead_s=overhead)

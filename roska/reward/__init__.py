@@ -1,11 +1,12 @@
 """Rewards: built-in ones, and LLM reward code from reply to compiled, dry-run reward function.
 
 Pipeline (each step in its module): :mod:`~roska.reward.extract` (code from a reply),
-:mod:`~roska.reward.sandbox` (static checks), :mod:`~roska.reward.compile` (TorchScript and the
+:mod:`~roska.reward.checks` (static checks), :mod:`~roska.reward.compile` (TorchScript and the
 dry run), :mod:`~roska.reward.pipeline` (the whole way), :mod:`~roska.reward.errors` (typed
 failures carrying the execution-error feedback). Importing this package does not import torchrl.
 """
 
+from roska.reward.checks import RewardSignature, check_source
 from roska.reward.compile import (
     CompiledReward,
     DryRunReport,
@@ -32,7 +33,6 @@ from roska.reward.pipeline import (
     reward_from_source,
     sample_reward_state,
 )
-from roska.reward.sandbox import RewardSignature, check_source
 
 __all__ = [
     "CompileError",

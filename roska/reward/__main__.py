@@ -91,9 +91,9 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def check(args: argparse.Namespace) -> int:
+    from roska.reward.checks import decode_source
     from roska.reward.errors import RewardError
     from roska.reward.pipeline import reward_from_reply, reward_from_source, sample_reward_state
-    from roska.reward.sandbox import decode_source
 
     if args.file == "-":
         data, filename = sys.stdin.buffer.read(), ""

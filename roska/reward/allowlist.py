@@ -3,7 +3,7 @@
 A reward is pure tensor arithmetic over the task's state. Everything it may name is listed
 here, by dotted path (``torch.exp``, ``torch.nn.functional.normalize``, ``math.pi``) or, for what
 it calls on a value (a tensor, a dict of terms, a list), by attribute name (``x.clamp``,
-``terms.items``). Anything not listed is refused by :mod:`roska.reward.sandbox`, with the line.
+``terms.items``). Anything not listed is refused by :mod:`roska.reward.checks`, with the line.
 What is left out is left out *by construction*, not by a denylist that must foresee every escape:
 
 * in-place operations (every ``name_``: ``add_``, ``clamp_``, ``copy_``) and ``out=``: a reward

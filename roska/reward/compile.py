@@ -2,7 +2,7 @@
 
 Compiling
 ---------
-:func:`compile_reward` runs the static checks (:func:`roska.reward.sandbox.check_source`) on the
+:func:`compile_reward` runs the static checks (:func:`roska.reward.checks.check_source`) on the
 source string, then compiles that same string, never importing it: Python's :func:`compile`
 turns it into a code object (which runs nothing), each top-level ``def``'s own code object
 becomes a function object directly (:func:`functions_of`), and TorchScript's frontend compiles
@@ -11,7 +11,7 @@ Python's :mod:`ast`, the parser the checks used. No module-level statement, deco
 annotation or default of a reward runs as Python, in this process or any other; function bodies
 only ever run as TorchScript. The functions' globals, and so every free name the compiler can
 resolve, are the checked imports (``torch``, ``F = torch.nn.functional``, ``Tensor``...; names
-of :data:`~roska.reward.sandbox.IMPLICIT_NAMES` the code uses without importing them are bound
+of :data:`~roska.reward.checks.IMPLICIT_NAMES` the code uses without importing them are bound
 too) and the code's own functions. TorchScript cannot read module-level variables; a function
 that reads a module-level constant is refused before compiling, with the line and the fix. The
 compiled graph is then checked against the allowlist of operations (:func:`check_graph`). The
@@ -65,6 +65,12 @@ import torch
 from roska.procs import die_with_parent, limit_memory
 from roska.reward import errors
 from roska.reward.allowlist import GRAPH_OPS
+from roska.reward.checks import (
+    RewardSignature,
+    check_source,
+    module_aliases,
+    parse_source,
+)
 from roska.reward.errors import (
     CompileError,
     DryRunError,
@@ -72,12 +78,6 @@ from roska.reward.errors import (
     RewardError,
     RewardTimeoutError,
     UnsafeCodeError,
-)
-from roska.reward.sandbox import (
-    RewardSignature,
-    check_source,
-    module_aliases,
-    parse_source,
 )
 from roska.torch_state import RewardStateGuard
 

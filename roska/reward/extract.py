@@ -12,7 +12,7 @@ Rules (the same for an LLM's reply and for the offline designer's):
   closed.
 * The **reward block** is the last block that defines the reward function (``compute_reward``, or
   failing that the single top-level function returning a tuple, see
-  :func:`roska.reward.sandbox.reward_function_candidates`) with a body that returns a value; the
+  :func:`roska.reward.checks.reward_function_candidates`) with a body that returns a value; the
   last, because replies that show a draft and then a corrected version put the final one last;
   stubs such as ``def compute_reward(...): ...`` (the signature example of a prompt) are skipped.
 * **Helpers**: functions the reward block calls but does not define are taken from the other
@@ -30,13 +30,13 @@ import dataclasses
 import re
 import textwrap
 
-from roska.reward.errors import NoCodeError, RewardSyntaxError, SignatureError
-from roska.reward.sandbox import (
+from roska.reward.checks import (
     IMPLICIT_NAMES,
     has_return,
     parse_source,
     reward_function_candidates,
 )
+from roska.reward.errors import NoCodeError, RewardSyntaxError, SignatureError
 
 #: info-string languages that mean Python (compared lower-case); "" is a bare fence
 PYTHON_TAGS = frozenset({"", "python", "py", "python3", "py3", "pytorch", "torch", "torchscript"})

@@ -23,10 +23,10 @@ from typing import TYPE_CHECKING, Any
 import torch
 
 from roska.records import DryRunRecord, RewardCheck, sha256_file
+from roska.reward.checks import read_source
 from roska.reward.compile import CompiledReward, check_name, compile_reward, dry_run
 from roska.reward.errors import RewardError
 from roska.reward.extract import extract_code
-from roska.reward.sandbox import read_source
 
 if TYPE_CHECKING:
     from roska.envs.base import BatchedTask, FieldSpec

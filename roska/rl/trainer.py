@@ -7,13 +7,12 @@ trunk, value clipping, bounds loss, value normalisation, reward scale) are off b
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import dataclasses
 import math
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -31,6 +30,7 @@ from roska.envs.base import BatchedTask
 from roska.rl.env import make_env, obs_norm_transform, reward_transform
 from roska.rl.transforms import ReturnNormalizer, RewardFailure, RewardFunction, ValueNormalizer
 from roska.rl.update import ActorCriticForward, UpdateBatch, clip_ppo_loss, normal_log_prob
+from roska.torch_state import torch_threads
 
 ACTIVATIONS: dict[str, type[nn.Module]] = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
 #: The loss terms summed into the update's loss, in this order, when the loss module has them.
@@ -104,18 +104,6 @@ class TrainingFailed(RuntimeError):
         super().__init__(reason)
         self.reason = reason
         self.records = records
-
-
-@contextlib.contextmanager
-def torch_threads(n: int) -> Iterator[None]:
-    """Run the block with ``n`` intra-op torch threads (``n <= 0``: leave as is)."""
-    old = torch.get_num_threads()
-    if n > 0:
-        torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(old)
 
 
 class _GaussianPolicyNet(nn.Module):

@@ -17,8 +17,8 @@ import pytest
 import torch
 
 from roska.reward.__main__ import main
+from roska.reward.checks import check_source, decode_source, parse_source, read_source
 from roska.reward.compile import compile_reward, functions_of
-from roska.reward.sandbox import check_source, decode_source, parse_source, read_source
 
 ROOT = Path(__file__).resolve().parents[2]
 SIG = "def compute_reward(up_proj: torch.Tensor):\n"

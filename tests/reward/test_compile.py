@@ -10,6 +10,7 @@ import time
 import pytest
 import torch
 
+from roska.reward.checks import MAX_NESTING, parse_source
 from roska.reward.compile import (
     CompiledReward,
     check_graph,
@@ -25,7 +26,6 @@ from roska.reward.errors import (
     RewardTimeoutError,
     UnsafeCodeError,
 )
-from roska.reward.sandbox import MAX_NESTING, parse_source
 
 from .conftest import NUM_ENVS
 

@@ -1,17 +1,17 @@
-"""Tests of roska.reward.sandbox: static checks and signature."""
+"""Tests of roska.reward.checks: static checks and signature."""
 
 from __future__ import annotations
 
 import pytest
 
-from roska.reward.errors import RewardError, RewardSyntaxError, SignatureError, UnsafeCodeError
-from roska.reward.sandbox import (
+from roska.reward.checks import (
     MAX_NESTING,
     RewardSignature,
     check_source,
     implicit_names,
     parse_source,
 )
+from roska.reward.errors import RewardError, RewardSyntaxError, SignatureError, UnsafeCodeError
 
 
 def reward(
@@ -255,9 +255,9 @@ def test_nesting_limit(ant_spec):
 @pytest.mark.parametrize(
     "target, exc, cls",
     [
-        ("roska.reward.sandbox._Checker._name", KeyError("boom"), UnsafeCodeError),
-        ("roska.reward.sandbox._annotation_path", TypeError("boom"), SignatureError),
-        ("roska.reward.sandbox.ast.parse", MemoryError("boom"), RewardSyntaxError),
+        ("roska.reward.checks._Checker._name", KeyError("boom"), UnsafeCodeError),
+        ("roska.reward.checks._annotation_path", TypeError("boom"), SignatureError),
+        ("roska.reward.checks.ast.parse", MemoryError("boom"), RewardSyntaxError),
     ],
 )
 def test_unexpected_failure_of_a_check_is_a_reward_error(humanoid_spec, monkeypatch, target,
@@ -275,7 +275,7 @@ def test_recursion_error_inside_a_check_is_a_reward_error(humanoid_spec, monkeyp
     def broken(*args, **kwargs):
         raise RecursionError("maximum recursion depth exceeded")
 
-    monkeypatch.setattr("roska.reward.sandbox._Checker._name", broken)
+    monkeypatch.setattr("roska.reward.checks._Checker._name", broken)
     with pytest.raises(UnsafeCodeError, match="nested too deeply"):
         check_source(reward(), humanoid_spec)
 
