@@ -90,6 +90,13 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _rejected(err: Exception) -> int:
+    """Print a rejection (its class, step and feedback) to stderr; the exit status 1."""
+    print(f"rejected ({type(err).__name__}, at the {err.stage} step):", file=sys.stderr)
+    print(err.feedback, file=sys.stderr)
+    return 1
+
+
 def check(args: argparse.Namespace) -> int:
     from roska.reward.checks import decode_source
     from roska.reward.errors import RewardError
@@ -106,9 +113,7 @@ def check(args: argparse.Namespace) -> int:
     try:
         text = decode_source(data)  # bytes in, strictly UTF-8: no encoding declaration obeyed
     except RewardError as err:
-        print(f"rejected ({type(err).__name__}, at the {err.stage} step):", file=sys.stderr)
-        print(err.feedback, file=sys.stderr)
-        return 1
+        return _rejected(err)
     if args.num_envs < 1 or args.steps < 0 or args.timeout <= 0:
         print("error: --num-envs must be >= 1, --steps >= 0 and --timeout > 0", file=sys.stderr)
         return 2
@@ -161,9 +166,7 @@ def check(args: argparse.Namespace) -> int:
                 function_name=args.function,
             )
         except RewardError as err:
-            print(f"rejected ({type(err).__name__}, at the {err.stage} step):", file=sys.stderr)
-            print(err.feedback, file=sys.stderr)
-            return 1
+            return _rejected(err)
         assert reward.report is not None
         print(
             f"accepted: {reward.function_name}({', '.join(reward.arg_names)})\n"

@@ -379,22 +379,22 @@ def _compile_checked(
     path = (workdir / f"{name}.py").resolve()
     path.write_text(source, encoding="utf-8")  # the record of what was checked: never imported
     pyfns = functions_of(source, tree, name)
-    table = _bindings_table(tree) | pyfns
-    try:
-        fn = script_function(pyfns[sig.function_name], table.get)
+    reward_fn = pyfns[sig.function_name]
+    try:  # the compiler resolves names through the functions' own (checked) globals
+        fn = script_function(reward_fn, reward_fn.__globals__.get)
     except RecursionError:  # TorchScript's frontend walks the code recursively
         raise CompileError(
             f"TorchScript could not compile `{sig.function_name}`: {_TOO_DEEP}."
         ) from None
     except Exception as err:
-        filename = _linecache_file(pyfns[sig.function_name])
+        filename = _linecache_file(reward_fn)
         msg = _clean(str(err).replace(filename, f"{name}.py"), None, name)
         raise CompileError(
             f"TorchScript could not compile `{sig.function_name}` ({type(err).__name__}): {msg}",
             line=_first_line_number(msg),
         ) from None
     finally:
-        linecache.cache.pop(_linecache_file(pyfns[sig.function_name]), None)
+        linecache.cache.pop(_linecache_file(reward_fn), None)
     check_graph(fn, name)
     float_args = frozenset(a for a in sig.arg_names if spec[a].kind == "float")
     batched = frozenset(a for a in sig.arg_names if spec[a].kind == "tensor" and spec[a].batched)
