@@ -11,12 +11,16 @@ import copy
 import dataclasses
 import difflib
 import functools
+import importlib.util
 import typing
 from dataclasses import dataclass, field
 from typing import Any
 
+from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig
+from hydra.core.global_hydra import GlobalHydra
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
 
 from roska.resources import resource_dir
 
@@ -392,27 +396,6 @@ class MethodConfig:
                 f"(epochs={row.epochs}): compare with a row that has a schedule",
             )
 
-    def first_epochs(self, scale: ScaleConfig) -> int:
-        """Epochs of a from-scratch candidate at ``scale``: ``epochs`` when set, else ``first``.
-
-        ``sequential`` and ``tts`` are :func:`~roska.metrics.sequential_epochs` and
-        :func:`~roska.metrics.planned_tts` of the ``compare`` row at the same scale.
-        """
-        e = str(self.epochs).strip()
-        if not e:
-            return scale.budget(self.first)
-        if e == "t_eureka":
-            return scale.epochs_eureka
-        if e.isdigit():
-            return int(e)
-        # local: metrics imports this module's types
-        from roska.metrics import planned_tts, sequential_epochs
-
-        if e not in ("sequential", "tts"):
-            raise ConfigError(f"method.epochs: {self.epochs!r} is no budget")
-        row = method_row(self.compare)
-        return (sequential_epochs if e == "sequential" else planned_tts)(row, scale)
-
     def num_rounds(self, scale: ScaleConfig) -> int:
         """N, batches in all, at ``scale``."""
         return self.rounds if self.rounds is not None else scale.rounds
@@ -427,36 +410,6 @@ class MethodConfig:
         return {"scbo": self.bo_evaluations, "uniform": self.uniform_points, "fixed": 1,
                 "none": 0}[self.search]
 
-    def label(self) -> str:
-        """The row's name in reports: the name, with a fixed search's alpha and a matched budget.
-
-        ``roska_fixed(alpha=0.5)``, ``sparse(epochs=sequential)``,
-        ``human(epochs=tts of roska_u)``, ``sparse(epochs=40)``; ``t_eureka`` is the paper's
-        budget and adds nothing.
-        """
-        params = [f"alpha={self.alpha:g}"] if self.search == "fixed" else []
-        e = str(self.epochs).strip()
-        if e in ("sequential", "tts"):
-            params.append(f"epochs={e}" + ("" if self.compare == "roska" else f" of {self.compare}"))
-        elif e and e != "t_eureka":
-            params.append(f"epochs={e}")
-        return f"{self.name}({', '.join(params)})" if params else self.name
-
-    def make_search(self, seed: int):
-        """The alpha search this method uses (:mod:`roska.evolution.search`)."""
-        # local: the config schemas stay importable without torch and BoTorch
-        from roska.evolution.search import make_search
-
-        kwargs = {
-            "scbo": {"initial_points": tuple(self.initial_points),
-                     "num_evaluations": self.bo_evaluations, "seed": seed},
-            "uniform": {"num_points": self.uniform_points},
-            "fixed": {"alpha": self.alpha},
-        }
-        if self.search not in kwargs:
-            raise ConfigError(f"method.search: {self.search!r} has no alpha search")
-        return make_search(self.search, **kwargs[self.search])
-
 
 def method_row(name: str) -> MethodConfig:
     """The method row ``name`` (``conf/method/<name>.yaml``) as Hydra composes it.
@@ -468,9 +421,6 @@ def method_row(name: str) -> MethodConfig:
     Raises:
         ConfigError: no such row, or it does not compose (names ``method.compare``).
     """
-    from hydra.core.global_hydra import GlobalHydra
-    from hydra.core.hydra_config import HydraConfig
-
     live = GlobalHydra.instance().is_initialized()
     search = tuple(HydraConfig.get().searchpath) if live and HydraConfig.initialized() else ()
     return copy.deepcopy(_compose_row(name, search, live))
@@ -478,9 +428,6 @@ def method_row(name: str) -> MethodConfig:
 
 @functools.lru_cache(maxsize=32)
 def _compose_row(name: str, search: tuple[str, ...], live: bool) -> MethodConfig:
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-
     register_configs()
     overrides = [f"method={name}"]
     if search:
@@ -640,7 +587,7 @@ class ExecutorConfig:
         _check(self.checkpoint_s >= 0, "executor.checkpoint_s",
                f"must be >= 0 (0: no checkpoints), got {self.checkpoint_s}")
         if self.kind == "ray":
-            import importlib.util
+
 
             _check(importlib.util.find_spec("ray") is not None, "executor.kind",
                    "executor.kind=ray needs Ray: pip install 'roska[ray]' (or pip install ray)")
@@ -719,7 +666,7 @@ class Config:
         )
         _check(self.mujoco_threads >= 0, "mujoco_threads", "must be >= 0")
         if self.logger == "wandb":
-            import importlib.util
+
 
             _check(importlib.util.find_spec("wandb") is not None, "logger",
                    "logger=wandb needs the wandb package: pip install 'roska[wandb]' (or pip "
@@ -750,8 +697,6 @@ def register_configs() -> None:
 
 def to_dataclass(cfg: Any) -> Config:
     """A composed OmegaConf config as a validated :class:`Config` object."""
-    from omegaconf import OmegaConf
-
     obj = OmegaConf.to_object(cfg)
     if not isinstance(obj, Config):
         raise ConfigError("the config was not composed from roska_schema")

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-if TYPE_CHECKING:
-    from roska.config import MethodConfig, ScaleConfig
+from roska.config import ConfigError, MethodConfig, ScaleConfig, method_row
 
 
 def _score(r: Any) -> float:
@@ -44,6 +43,44 @@ def hns(mts_method: float, mts_sparse: float, mts_human: float) -> float:
     return (mts_method - mts_sparse) / denom
 
 
+def first_epochs(method: MethodConfig, scale: ScaleConfig) -> int:
+    """Epochs of a from-scratch candidate at ``scale``: ``method.epochs`` when set, else ``first``.
+
+    ``sequential`` and ``tts`` are :func:`sequential_epochs` and :func:`planned_tts` of the
+    ``compare`` row at the same scale.
+
+    Raises:
+        ConfigError: ``method.epochs`` is no budget.
+    """
+    e = str(method.epochs).strip()
+    if not e:
+        return scale.budget(method.first)
+    if e == "t_eureka":
+        return scale.epochs_eureka
+    if e.isdigit():
+        return int(e)
+    if e not in ("sequential", "tts"):
+        raise ConfigError(f"method.epochs: {method.epochs!r} is no budget")
+    row = method_row(method.compare)
+    return (sequential_epochs if e == "sequential" else planned_tts)(row, scale)
+
+
+def method_label(method: MethodConfig) -> str:
+    """A row's name in reports: the name, with a fixed search's alpha and a matched budget.
+
+    ``roska_fixed(alpha=0.5)``, ``sparse(epochs=sequential)``,
+    ``human(epochs=tts of roska_u)``, ``sparse(epochs=40)``; ``t_eureka`` is the paper's
+    budget and adds nothing.
+    """
+    params = [f"alpha={method.alpha:g}"] if method.search == "fixed" else []
+    e = str(method.epochs).strip()
+    if e in ("sequential", "tts"):
+        params.append(f"epochs={e}" + ("" if method.compare == "roska" else f" of {method.compare}"))
+    elif e and e != "t_eureka":
+        params.append(f"epochs={e}")
+    return f"{method.name}({', '.join(params)})" if params else method.name
+
+
 def planned_tts(method: MethodConfig, scale: ScaleConfig) -> int:
     """Total training epochs a method's schedule plans at ``scale`` (the paper's TTS).
 
@@ -54,11 +91,11 @@ def planned_tts(method: MethodConfig, scale: ScaleConfig) -> int:
     ``roska_u`` K x T_eureka + (N - 1) x K x (P x T_U + T_best) (the paper's formula; its text's
     ratio 2.2 does not follow from it: the formula gives 210000 / 90000 = 2.33); ``human`` and
     ``sparse`` one candidate's T_eureka (with ``method.epochs``: that budget,
-    :meth:`~roska.config.MethodConfig.first_epochs`, in place of ``first``).
+    :func:`first_epochs`, in place of ``first``).
     """
     b = scale.budget
     k, n = method.num_samples(scale), method.num_rounds(scale)
-    scratch = method.first_epochs(scale)
+    scratch = first_epochs(method, scale)
     first = k * scratch + b(method.extend_first)
     if method.evolve:
         per = k * (method.evaluations * b(method.search_epochs) + b(method.post))
@@ -76,7 +113,7 @@ def sequential_epochs(method: MethodConfig, scale: ScaleConfig) -> int:
     """
     b = scale.budget
     n = method.num_rounds(scale)
-    scratch = method.first_epochs(scale)
+    scratch = first_epochs(method, scale)
     if n == 1:
         return scratch + b(method.extend_first)
     if not method.evolve:

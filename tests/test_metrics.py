@@ -7,7 +7,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from roska.config import ConfigError, MethodConfig, ScaleConfig, method_row
-from roska.metrics import hns, mts, planned_tts, sequential_epochs
+from roska.metrics import first_epochs, hns, method_label, mts, planned_tts, sequential_epochs
 
 
 def test_mts_is_max_of_epoch_means():
@@ -70,8 +70,8 @@ def test_roskas_smoke_schedule_by_hand():
 def test_method_epochs_is_the_one_policys_whole_budget(epochs, want, label):
     row, s = _baseline(epochs=epochs), _smoke()
     row.validate()
-    assert row.first_epochs(s) == planned_tts(row, s) == sequential_epochs(row, s) == want
-    assert row.label() == label
+    assert first_epochs(row, s) == planned_tts(row, s) == sequential_epochs(row, s) == want
+    assert method_label(row) == label
 
 
 def test_matched_rows_and_another_compared_row():
@@ -81,13 +81,13 @@ def test_matched_rows_and_another_compared_row():
         row = method_row(name)
         row.validate()
         assert row.compare == "roska" and planned_tts(row, s) == want, name
-        assert row.label() == f"{name}(epochs={row.epochs})"
+        assert method_label(row) == f"{name}(epochs={row.epochs})"
     # roska_u at smoke: sequential T_eureka 4 + (N - 1) x (T_U 2 + post=best 2) = 8;
     # tts K x T_eureka + (N - 1) x K x (P x T_U + T_best) = 8 + 2 x (11 x 2 + 2) = 56
     row = _baseline(epochs="tts", compare="roska_u")
     row.validate()
-    assert row.first_epochs(s) == 56 and row.label() == "sparse(epochs=tts of roska_u)"
-    assert _baseline(epochs="sequential", compare="roska_u").first_epochs(s) == 8
+    assert first_epochs(row, s) == 56 and method_label(row) == "sparse(epochs=tts of roska_u)"
+    assert first_epochs(_baseline(epochs="sequential", compare="roska_u"), s) == 8
 
 
 @pytest.mark.parametrize(

@@ -33,7 +33,7 @@ from roska.config import MethodConfig, PPOConfig, TaskConfig
 from roska.envs import task_class
 from roska.envs.card import TaskCard
 from roska.evolution.policy import TrainedPolicy, evolve_policy, fresh_init_state
-from roska.evolution.search import EvalResult, Evaluate
+from roska.evolution.search import EvalResult, Evaluate, search_for
 from roska.records import JobResult, RewardSpec, SearchRecord
 from roska.reward.builtin import builtin_reward
 from roska.reward.pipeline import load_checked_reward
@@ -312,7 +312,7 @@ def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> 
 
                 def search(trials: _SearchCheckpointer) -> Any:
                     return evolve_policy(
-                        plan.method.make_search(job.seed),
+                        search_for(plan.method, job.seed),
                         make_trainer,
                         start,
                         init,

@@ -61,7 +61,7 @@ from roska.evolution.jobs import (
 from roska.llm.base import Reply
 from roska.llm.factory import make_designer
 from roska.llm.prompts import design_request
-from roska.metrics import mts, planned_tts
+from roska.metrics import first_epochs, method_label, mts, planned_tts
 from roska.records import (
     BatchRecord,
     BestEntry,
@@ -477,7 +477,7 @@ class CoEvolution:
             assert x.reward is not None
             key = f"b{batch:02d}_{x.name}"
             if not (m.evolve and best is not None):
-                jobs.append(self._job(key, x.reward, m.first_epochs(self.cfg.scale)))
+                jobs.append(self._job(key, x.reward, first_epochs(m, self.cfg.scale)))
             elif m.search == "none":
                 jobs.append(self._job(key, x.reward, b(m.post), start=best.state_path))
             else:
@@ -716,7 +716,7 @@ class CoEvolution:
             status=status,
             stop_reason=stop_reason,
         )
-        summary.label = c.method.label()
+        summary.label = method_label(c.method)
         if ev is not None and ev.episodes:
             summary.eval_score, summary.eval_ci95 = ev.score, list(ev.ci95)
             summary.eval_episodes = ev.episodes

@@ -29,7 +29,15 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import torch
+from botorch.acquisition import LogExpectedImprovement
+from botorch.exceptions.errors import ModelFittingError
+from botorch.fit import fit_gpytorch_mll
+from botorch.models import SingleTaskGP
+from botorch.models.transforms import Normalize, Standardize
+from botorch.optim import optimize_acqf
+from gpytorch.mlls import ExactMarginalLogLikelihood
 
+from roska.config import ConfigError, MethodConfig
 from roska.records import TrialRecord
 from roska.torch_state import torch_threads
 
@@ -446,12 +454,6 @@ class SCBO:
 
     @staticmethod
     def _fit_gp(X: torch.Tensor, Y: torch.Tensor):
-        from botorch.exceptions.errors import ModelFittingError
-        from botorch.fit import fit_gpytorch_mll
-        from botorch.models import SingleTaskGP
-        from botorch.models.transforms import Normalize, Standardize
-        from gpytorch.mlls import ExactMarginalLogLikelihood
-
         bounds = torch.tensor([[0.0], [1.0]], dtype=torch.float64)
         with warnings.catch_warnings():
             # Trials that all scored the same (a hand that never reaches a goal: all 0) make
@@ -500,9 +502,6 @@ class SCBO:
 
     def _propose(self, trials: Sequence[Trial], step: int) -> tuple[float, str, float | None]:
         """Fits the GP and returns (alpha, kind, log-EI value) of the next alpha to evaluate."""
-        from botorch.acquisition import LogExpectedImprovement
-        from botorch.optim import optimize_acqf
-
         X, Y = self._train_data(trials)
         evaluated = X.squeeze(-1)
         with torch.random.fork_rng(devices=[]):
@@ -605,3 +604,20 @@ def make_search(name: str, **kwargs: Any) -> AlphaSearch:
     except (KeyError, TypeError):
         raise ValueError(f"unknown search {name!r}; valid names: {sorted(_SEARCHES)}") from None
     return cls(**kwargs)
+
+
+def search_for(method: MethodConfig, seed: int) -> AlphaSearch:
+    """The alpha search of a method row (``method.search`` and its keys), seeded by ``seed``.
+
+    Raises:
+        ConfigError: the row has no alpha search (``search: none``).
+    """
+    kwargs: dict[str, dict[str, Any]] = {
+        "scbo": {"initial_points": tuple(method.initial_points),
+                 "num_evaluations": method.bo_evaluations, "seed": seed},
+        "uniform": {"num_points": method.uniform_points},
+        "fixed": {"alpha": method.alpha},
+    }
+    if method.search not in kwargs:
+        raise ConfigError(f"method.search: {method.search!r} has no alpha search")
+    return make_search(method.search, **kwargs[method.search])

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import torch
 
+import roska.evolution.search as search_module
 from roska.evolution.search import (
     SCBO,
     AlphaSearch,
@@ -182,13 +183,11 @@ def test_scbo_never_reevaluates():
 
 
 def test_scbo_collision_falls_back_to_grid_then_gap(monkeypatch):
-    import botorch.optim
-
     # An acquisition optimiser that always proposes an already-evaluated alpha.
     def colliding(acq, bounds, q, **kwargs):
         return torch.zeros(1, 1, dtype=torch.float64), torch.zeros((), dtype=torch.float64)
 
-    monkeypatch.setattr(botorch.optim, "optimize_acqf", colliding)
+    monkeypatch.setattr(search_module, "optimize_acqf", colliding)
     res = SCBO(initial_points=(0.0, 1.0), num_evaluations=5, grid_size=3).run(
         lambda a: EvalResult(score=-((a - 0.6) ** 2), epochs=1, frames=1)
     )
