@@ -41,8 +41,10 @@ test-all: $(VENV)/.test-installed
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q -m "not slow" $(ARGS)
 
+# ruff on the tree, mypy on roska/ (its strictness: [tool.mypy] in pyproject.toml); CI runs it
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check .
+	$(VENV)/bin/mypy
 
 $(VENV)/.study-installed: $(VENV)/.installed
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[sweep]'
