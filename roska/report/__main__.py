@@ -11,9 +11,16 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from roska.report.build import write_report
+from roska.report.readme import ReadmeError, readme_diff, splice, write_readme
+from roska.report.runs import find_runs
+
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse the command line, write the report (and the README's section), print its path.
+
+    Args:
+        argv: the arguments (default: ``sys.argv[1:]``).
 
     Returns:
         0 when a report with at least one run was written (and, with ``--check``, the README's
@@ -40,10 +47,6 @@ def main(argv: Sequence[str] | None = None) -> int:
                            "what the records give (give the --out that --readme had: the "
                            "figure links name it)")
     args = parser.parse_args(argv)
-    from roska.report.build import write_report
-    from roska.report.readme import ReadmeError, readme_diff, splice, write_readme
-    from roska.report.runs import find_runs
-
     readme = Path(args.readme or args.check) if (args.readme or args.check) else None
     if readme is not None:
         try:
@@ -68,11 +71,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(md)
     for note in skipped:
         print(f"skipped {note}", file=sys.stderr)
+    if readme is None:
+        return 0
     if args.readme:
         changed = write_readme(readme, section)
         print(f"{readme}: results section {'rewritten' if changed else 'unchanged'}",
               file=sys.stderr)
-    elif args.check:
+    else:
         diff = readme_diff(readme, section)
         if diff:
             sys.stdout.writelines(diff)

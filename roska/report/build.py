@@ -9,15 +9,20 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from roska.metrics import hns as hns_score
+import numpy as np
+
 from roska.records import BestEntry
 from roska.report.plots import (
+    budget_file,
+    curve_file,
+    curve_runs,
     plot_alpha_trials,
     plot_budget,
     plot_curves,
     plot_hns,
     plot_learning_curves,
 )
+from roska.report.readme import link_prefix, results_section
 from roska.report.runs import (
     Curve,
     Run,
@@ -25,7 +30,6 @@ from roska.report.runs import (
     find_runs,
     finite,
     group_differences,
-    has_curve,
     label_runs,
     order_methods,
     order_tasks,
@@ -33,27 +37,23 @@ from roska.report.runs import (
 from roska.report.tables import (
     DASH,
     MIN_SEEDS,
+    REFERENCES,
+    SCORES,
+    Groups,
+    Score,
     first_line,
     fmt_count,
     fmt_mean_ci,
     fmt_num,
     fmt_seconds,
     group_runs,
+    hns_table,
     md_table,
     mean_ci,
     mean_std,
-    paired_differences,
+    paired_difference,
+    scales,
 )
-
-Groups = dict[tuple[str, str, str], list[Run]]
-
-
-def _scales(runs: Sequence[Run]) -> list[str]:
-    return sorted({r.scale for r in runs})
-
-
-def _mts_stats(groups: Groups, key: tuple[str, str, str]) -> tuple[float, float, int]:
-    return mean_std(r.mts for r in groups.get(key, []))
 
 
 # -- header ----------------------------------------------------------------------------------
@@ -110,16 +110,7 @@ def section_runs(runs: Sequence[Run], skipped: Sequence[str], roots: Sequence[st
 
 
 # -- Table 1 ---------------------------------------------------------------------------------
-#: Score columns of the tables: (heading, what it reads from a run).
-SCORES = (
-    ("MTS", lambda r: r.mts),
-    ("held-out evaluation", lambda r: r.eval_score),
-)
-#: Reference rows every other method is compared with, paired by seed (where they ran).
-REFERENCES = ("eureka", "roska_frozen")
-
-
-def _score_cell(groups: Groups, key: tuple[str, str, str], score: Any, show_n: bool = True) -> str:
+def _score_cell(groups: Groups, key: tuple[str, str, str], score: Score, show_n: bool = True) -> str:
     return fmt_mean_ci(*mean_ci(score(r) for r in groups.get(key, [])), show_n=show_n)
 
 
@@ -136,7 +127,7 @@ def section_mts(runs: Sequence[Run], groups: Groups) -> list[str]:
         f"n < {MIN_SEEDS} is marked anecdotal (a single seed has no interval); — means no runs.",
         "",
     ]
-    for scale in _scales(runs):
+    for scale in scales(runs):
         sub = [r for r in runs if r.scale == scale]
         tasks = order_tasks({r.task for r in sub})
         for heading, score in SCORES:
@@ -161,7 +152,7 @@ def section_paired(runs: Sequence[Run], groups: Groups) -> list[str]:
         "",
     ]
     rows = []
-    for scale in _scales(runs):
+    for scale in scales(runs):
         sub = [r for r in runs if r.scale == scale]
         for t in order_tasks({r.task for r in sub}):
             methods = order_methods({r.method for r in sub if r.task == t})
@@ -171,11 +162,11 @@ def section_paired(runs: Sequence[Run], groups: Groups) -> list[str]:
                 for m in methods:
                     if m == ref:
                         continue
-                    cells = []
-                    for _, score in SCORES:
-                        a = {r.seed: score(r) for r in groups[(t, m, scale)]}
-                        b = {r.seed: score(r) for r in groups[(t, ref, scale)]}
-                        cells.append(fmt_mean_ci(*mean_ci(paired_differences(a, b))))
+                    cells = [
+                        fmt_mean_ci(*paired_difference(groups[(t, m, scale)],
+                                                       groups[(t, ref, scale)], score))
+                        for _, score in SCORES
+                    ]
                     rows.append([t, scale, f"{m} − {ref}", *cells])
     if not rows:
         return lines + ["No task has runs of a reference row and another method.", ""]
@@ -206,7 +197,7 @@ def section_tts(runs: Sequence[Run], groups: Groups) -> list[str]:
         "final policy's own lineage. MTS and evaluation as in Table 1.",
         "",
     ]
-    for scale in _scales(runs):
+    for scale in scales(runs):
         sub = [r for r in runs if r.scale == scale]
         rows = []
         for t in order_tasks({r.task for r in sub}):
@@ -236,43 +227,6 @@ def section_tts(runs: Sequence[Run], groups: Groups) -> list[str]:
 
 
 # -- Fig. 4 ----------------------------------------------------------------------------------
-def hns_table(
-    runs: Sequence[Run], groups: Groups
-) -> tuple[dict[str, dict[str, dict[str, float]]], list[str]]:
-    """HNS of each method's mean MTS per scale and task, and why it is missing where it is.
-
-    Returns:
-        ``({scale: {task: {method: HNS}}}`` for the tasks with human and sparse runs, and one
-        sentence per task without an HNS.
-    """
-    values: dict[str, dict[str, dict[str, float]]] = {}
-    why: list[str] = []
-    for scale in _scales(runs):
-        sub = [r for r in runs if r.scale == scale]
-        for t in order_tasks({r.task for r in sub}):
-            h, _, nh = _mts_stats(groups, (t, "human", scale))
-            s, _, ns = _mts_stats(groups, (t, "sparse", scale))
-            missing = [name for name, n in (("human", nh), ("sparse", ns)) if n == 0]
-            if missing:
-                why.append(f"{t} (scale={scale}): not computed, no {' or '.join(missing)} runs "
-                           "with a finite MTS")
-                continue
-            if h < s:
-                why.append(f"{t} (scale={scale}): the human reward's MTS ({fmt_num(h)}) is below "
-                           f"the sparse reward's ({fmt_num(s)}): human reads −1, not +1")
-            row: dict[str, float] = {}
-            for m in order_methods({r.method for r in sub if r.task == t}):
-                mean, _, n = _mts_stats(groups, (t, m, scale))
-                try:
-                    row[m] = hns_score(mean, s, h) if n else math.nan
-                except ValueError as err:
-                    why.append(f"{t} (scale={scale}): {err}")
-                    break
-            else:
-                values.setdefault(scale, {})[t] = row
-    return values, why
-
-
 def section_hns(runs: Sequence[Run], groups: Groups, out: Path) -> list[str]:
     """Fig. 4: the HNS table per scale, the bar chart ``hns.png``, and where HNS is undefined."""
     lines = [
@@ -302,16 +256,6 @@ def section_hns(runs: Sequence[Run], groups: Groups, out: Path) -> list[str]:
 
 
 # -- Fig. 5 ----------------------------------------------------------------------------------
-def curve_file(task: str) -> str:
-    """The file name of ``task``'s Fig. 5 figure."""
-    return f"curves_{task}.png"
-
-
-def curve_runs(runs: Sequence[Run]) -> list[Run]:
-    """The runs drawn in Fig. 5: co-evolution runs with ``rounds.json``, baselines with jobs."""
-    return [r for r in runs if has_curve(r)]
-
-
 def section_curves(runs: Sequence[Run], out: Path) -> list[str]:
     """Fig. 5: ``curves_<task>.png`` per task (panels per scale), and a table of the curves."""
     drawn = curve_runs(runs)
@@ -337,7 +281,7 @@ def section_curves(runs: Sequence[Run], out: Path) -> list[str]:
     baselines = {r.method for r in drawn if not r.coevolution}
     for t in order_tasks({r.task for r in drawn}):
         data: dict[str, dict[str, list[tuple[str, Curve]]]] = {}
-        for scale in _scales([r for r in drawn if r.task == t]):
+        for scale in scales([r for r in drawn if r.task == t]):
             for m in order_methods({r.method for r in drawn if r.task == t and r.scale == scale}):
                 data.setdefault(scale, {})[m] = [
                     (r.label, curves[r.label]) for r in drawn
@@ -363,14 +307,9 @@ def section_curves(runs: Sequence[Run], out: Path) -> list[str]:
 
 
 # -- matched budgets -------------------------------------------------------------------------
-def budget_file(task: str, scale: str) -> str:
-    """The file name of the matched-budget figure of ``task`` at ``scale``."""
-    return f"budget_{task}_{scale}.png"
-
-
 def budget_figures(runs: Sequence[Run]) -> list[tuple[str, str]]:
     """``(task, scale)`` of every matched-budget figure (every task and scale with runs)."""
-    return [(t, scale) for scale in _scales(runs)
+    return [(t, scale) for scale in scales(runs)
             for t in order_tasks({r.task for r in runs if r.scale == scale})]
 
 
@@ -473,19 +412,18 @@ def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
         if not r.coevolution:
             continue
         for entry in sorted(r.rounds, key=lambda e: e.batch):
-            cands = [c for c in entry.candidates if c.search]
-            if not cands:
+            searched = [(c, c.search) for c in entry.candidates if c.search is not None]
+            if not searched:
                 continue
             any_search = True
             b = entry.batch
             lines += [f"### {r.label}, batch {b}", ""]
-            if any(len(c.search.trials) > 1 for c in cands):
+            if any(len(s.trials) > 1 for _, s in searched):
                 name = f"alpha_{r.label}_b{b:02d}.png"
-                plot_alpha_trials(f"{r.label}: batch {b}", cands, out / name)
+                plot_alpha_trials(f"{r.label}: batch {b}", [c for c, _ in searched], out / name)
                 lines += [f"![alpha trials]({name})", ""]
-            rows = []
-            for c in cands:
-                s = c.search
+            rows: list[list[Any]] = []
+            for c, s in searched:
                 kinds = sorted({str(t.kind) for t in s.trials})
                 rows.append([
                     c.name, c.status, len(s.trials), ", ".join(kinds),
@@ -498,7 +436,7 @@ def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
                  "GP posterior", "search epochs", "candidate MTS"],
                 rows,
             )
-            others = [c for c in entry.candidates if not c.search]
+            others = [c for c in entry.candidates if c.search is None]
             if others:
                 lines += ["", "Without a search: " + "; ".join(
                     f"{c.name} ({c.status}"
@@ -618,8 +556,7 @@ def _gif_from_video(video: Path, gif: Path) -> bool:
     """A short GIF of ``video`` (:data:`GIF_FRAMES` evenly spaced frames, :data:`GIF_WIDTH`
     wide); ``False`` when the video cannot be read (no ffmpeg reader installed, a bad file)."""
     try:
-        import imageio.v2 as imageio
-        import numpy as np
+        import imageio.v2 as imageio  # optional: the video extra
 
         frames = list(imageio.mimread(video, memtest=False))
         if not frames:
@@ -673,9 +610,6 @@ def write_report(
     Returns:
         The path of the markdown file.
     """
-    # local: readme builds on this module's sections
-    from roska.report.readme import link_prefix, results_section
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if any(not r.label for r in runs):

@@ -1,6 +1,9 @@
 """The report's figures, drawn with matplotlib's object API (no pyplot, no global backend).
 
-Each function draws one figure and writes it as a PNG; none returns anything or keeps state.
+Each ``plot_*`` function draws one figure and writes it as a PNG; none returns anything or
+keeps state. The figures' file names and which runs a figure draws are here too, for the
+report (:mod:`~roska.report.build`) and the README's section (:mod:`~roska.report.readme`)
+to name the same files.
 """
 
 from __future__ import annotations
@@ -8,13 +11,14 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
-from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-from roska.report.runs import Curve, finite
+from roska.records import CandidateRecord
+from roska.report.runs import Curve, Run, finite, has_curve
+from roska.report.tables import mean_ci
 
 #: Colour of each method row in every figure (others cycle through :data:`_SPARE_COLORS`).
 _METHOD_COLORS = {
@@ -40,6 +44,43 @@ _TRIAL_MARKERS = {
     "uniform": ("s", "uniform"),
     "fixed": ("P", "fixed"),
 }
+
+
+def curve_file(task: str) -> str:
+    """The file name of ``task``'s Fig. 5 figure (:func:`plot_curves`).
+
+    Args:
+        task: the task.
+
+    Returns:
+        ``curves_<task>.png``.
+    """
+    return f"curves_{task}.png"
+
+
+def curve_runs(runs: Sequence[Run]) -> list[Run]:
+    """The runs drawn in Fig. 5: co-evolution runs with ``rounds.json``, baselines with jobs.
+
+    Args:
+        runs: the runs.
+
+    Returns:
+        Those with a best-so-far curve, in their order.
+    """
+    return [r for r in runs if has_curve(r)]
+
+
+def budget_file(task: str, scale: str) -> str:
+    """The file name of the matched-budget figure of ``task`` at ``scale`` (:func:`plot_budget`).
+
+    Args:
+        task: the task.
+        scale: the scale.
+
+    Returns:
+        ``budget_<task>_<scale>.png``.
+    """
+    return f"budget_{task}_{scale}.png"
 
 
 def _own_color(method: str, methods: Sequence[str]) -> str | None:
@@ -206,8 +247,6 @@ def plot_budget(
         path: the PNG to write.
         baselines: the methods drawn as single-policy baselines.
     """
-    from roska.report.tables import mean_ci  # local: tables imports runs, as this module does
-
     methods = list(points)
     fig = Figure(figsize=(10.5, 7.2), layout="constrained")
     axes = fig.subplots(len(BUDGET_SCORES), len(BUDGET_AXES), squeeze=False)
@@ -216,8 +255,8 @@ def plot_budget(
             ax = axes[row][col]
             xs_all: list[float] = []
             for m in methods:
-                pts = [(p.get(xkey), p.get(ykey)) for p in points[m]]
-                pts = [(float(x), float(y)) for x, y in pts if finite(x) and finite(y)]
+                pts = [(float(p[xkey]), float(p[ykey])) for p in points[m]
+                       if finite(p.get(xkey)) and finite(p.get(ykey))]
                 if not pts:
                     continue
                 color = method_color(m, methods)
@@ -253,7 +292,7 @@ def plot_budget(
     _save(fig, path)
 
 
-def plot_alpha_trials(title: str, candidates: Sequence[Mapping[str, Any]], path: Path) -> None:
+def plot_alpha_trials(title: str, candidates: Sequence[CandidateRecord], path: Path) -> None:
     """Alpha trials of one batch: one panel per candidate with a search.
 
     Each panel: the observed trials (alpha vs score, marker by kind), the GP posterior mean and
@@ -262,7 +301,7 @@ def plot_alpha_trials(title: str, candidates: Sequence[Mapping[str, Any]], path:
 
     Args:
         title: the figure title.
-        candidates: ``rounds.json`` candidate entries whose ``search`` is not ``None``.
+        candidates: ``rounds.json``'s candidates whose ``search`` is not ``None``.
         path: the PNG to write.
     """
     n = max(1, len(candidates))

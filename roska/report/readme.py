@@ -12,10 +12,10 @@ from __future__ import annotations
 import difflib
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
-from roska.report.build import budget_file, curve_file, curve_runs, hns_table
+from roska.report.plots import budget_file, curve_file, curve_runs
 from roska.report.runs import (
     Run,
     base_method,
@@ -27,33 +27,29 @@ from roska.report.runs import (
 from roska.report.tables import (
     DASH,
     MIN_SEEDS,
+    REFERENCES,
+    SCORES,
+    Groups,
+    Score,
+    by_seed,
     fmt_count,
     fmt_mean_ci,
     fmt_num,
     fmt_seconds,
+    hns_table,
     md_table,
     mean_ci,
     mean_std,
-    paired_differences,
+    paired_difference,
 )
-
-Groups = dict[tuple[str, str, str], list[Run]]
-Score = Callable[[Run], float]
 
 #: The README line after which the generated section starts.
 BEGIN = "<!-- roska.report results: begin -->"
 #: The README line before which the generated section ends.
 END = "<!-- roska.report results: end -->"
-#: Score columns: (heading, what it reads from a run).
-SCORES: tuple[tuple[str, Score], ...] = (
-    ("MTS", lambda r: r.mts),
-    ("held-out evaluation", lambda r: r.eval_score),
-)
-#: Rows ROSKA is compared with first (then every fixed-ratio row and every budget-matched
-#: baseline present).
-REFERENCES = ("eureka", "roska_frozen")
 #: Rows whose fusion ratio is fixed instead of searched, a variant per ``method.alpha``: Table
-#: 2's rows, and ROSKA is compared with each after :data:`REFERENCES`.
+#: 2's rows. ROSKA is compared with :data:`~roska.report.tables.REFERENCES` first, then with
+#: each of these, then with every budget-matched baseline present.
 FIXED_RATIO_ROWS = ("roska_fixed",)
 #: Other paired comparisons, after ROSKA's: its control without reward revisions against
 #: Eureka (what policy evolution gains without the designer's revisions).
@@ -75,12 +71,8 @@ def display(method: str) -> str:
     return DISPLAY.get(method, method)
 
 
-def _by_seed(runs: Sequence[Run]) -> list[Run]:
-    return sorted(runs, key=lambda r: (r.seed, r.label))
-
-
 def _cell(groups: Groups, key: tuple[str, str, str], score: Score) -> str:
-    return fmt_mean_ci(*mean_ci(score(r) for r in _by_seed(groups.get(key, []))))
+    return fmt_mean_ci(*mean_ci(score(r) for r in by_seed(groups.get(key, []))))
 
 
 def fmt_diff(mean: float, half: float, n: int) -> str:
@@ -108,15 +100,6 @@ def verdict(mean: float, half: float, n: int, who: str = "ROSKA") -> str:
     if mean + half < 0:
         return f"{who} lower"
     return "not distinguishable"
-
-
-def paired(
-    groups: Groups, task: str, a: str, b: str, scale: str, score: Score
-) -> tuple[float, float, int]:
-    """``a − b`` on ``score``, paired by seed: mean, 95% t-interval half-width, pairs."""
-    da = {r.seed: score(r) for r in _by_seed(groups.get((task, a, scale), []))}
-    db = {r.seed: score(r) for r in _by_seed(groups.get((task, b, scale), []))}
-    return mean_ci(paired_differences(da, db))
 
 
 def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
@@ -156,7 +139,8 @@ def _paired_block(
             cells: list[str] = []
             words: list[str] = []
             for heading, score in SCORES:
-                stats = paired(groups, t, a, b, scale, score)
+                stats = paired_difference(groups.get((t, a, scale), []),
+                                          groups.get((t, b, scale), []), score)
                 diff, word = fmt_diff(*stats), verdict(*stats, who=display(a))
                 cells += [diff, word]
                 words.append(f"{heading} {diff}: {word}" if stats[2] else f"{heading}: {word}")
@@ -196,10 +180,10 @@ def _table3(groups: Groups, sub: Sequence[Run], scale: str) -> list[str]:
              if m in ("eureka", "roska") or base_method(m) in TTS_ROWS]
     rows = []
     for t in order_tasks({r.task for r in sub}):
-        ref = _by_seed(groups.get((t, "eureka", scale), []))
+        ref = by_seed(groups.get((t, "eureka", scale), []))
         eureka, _, n_eu = mean_std(r.tts_epochs for r in ref)
         for m in shown:
-            g = _by_seed(groups.get((t, m, scale), []))
+            g = by_seed(groups.get((t, m, scale), []))
             if not g:
                 continue
             epochs, _, _ = mean_std(r.tts_epochs for r in g)
@@ -241,7 +225,7 @@ def _hns(runs: Sequence[Run], groups: Groups, scale: str) -> list[str]:
 
 
 def _hours(runs: Sequence[Run]) -> str:
-    total = sum(r.wall_s for r in _by_seed(runs) if finite(r.wall_s))
+    total = sum(r.wall_s for r in by_seed(runs) if finite(r.wall_s))
     return f"{total / 3600:.2f} h"
 
 
@@ -251,13 +235,13 @@ def _cost(sub: Sequence[Run]) -> list[str]:
              "in records from before it, `wall_s`: the last process's), by method over all "
              "tasks:", ""]
     for m in order_methods({r.method for r in sub}):
-        g = _by_seed([r for r in sub if r.method == m])
+        g = by_seed([r for r in sub if r.method == m])
         mean, _, _ = mean_std(r.wall_s for r in g)
         runs = "1 run" if len(g) == 1 else f"{len(g)} runs"
         lines.append(f"- {m}: {runs}, {fmt_seconds(mean)} per run on average, "
                      f"{_hours(g)} in all")
     lines += [f"- all {len(sub)} runs: {_hours(sub)}", ""]
-    low = [r for r in _by_seed(sub) if r.wall_counts_every_process is False]
+    low = [r for r in by_seed(sub) if r.wall_counts_every_process is False]
     if low:
         names = ", ".join(f"{r.task} {r.method} seed {r.seed}" for r in low)
         lines += [f"Resumed from a directory written before `run_wall_s` (their time is "
@@ -324,7 +308,7 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
         "",
     ]
     for scale in sorted({r.scale for r in runs}):
-        sub = _by_seed([r for r in runs if r.scale == scale])
+        sub = by_seed([r for r in runs if r.scale == scale])
         tasks = order_tasks({r.task for r in sub})
         methods = order_methods({r.method for r in sub})
         seeds = ", ".join(str(s) for s in sorted({r.seed for r in sub}))

@@ -1,22 +1,62 @@
-"""Aggregation over seeds and the markdown formatting of numbers and tables."""
+"""Aggregation over seeds and the markdown formatting of numbers and tables.
+
+The report's layers, each importing only those below it: :mod:`~roska.report.runs` (reading)
+-> this module (statistics over seeds, the paired differences, HNS, cell formats) ->
+:mod:`~roska.report.plots` (figures and their file names) -> :mod:`~roska.report.readme` (the
+README's section) -> :mod:`~roska.report.build` (``report.md`` and ``results.md``) ->
+:mod:`~roska.report.__main__` (the command line).
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
-from roska.report.runs import Run, finite
+from scipy.stats import t as student_t
+
+from roska.metrics import hns as hns_score
+from roska.report.runs import Run, finite, order_methods, order_tasks
 
 DASH = "—"
 
+#: Runs by ``(task, method, scale)``: the seeds of one configuration together.
+Groups = dict[tuple[str, str, str], list[Run]]
+#: What a score column reads from a run.
+Score = Callable[[Run], float]
+#: The score columns of every table: (heading, what it reads from a run).
+SCORES: tuple[tuple[str, Score], ...] = (
+    ("MTS", lambda r: r.mts),
+    ("held-out evaluation", lambda r: r.eval_score),
+)
+#: The reference rows other methods are compared with first, paired by seed (where they ran).
+REFERENCES = ("eureka", "roska_frozen")
 
-def group_runs(runs: Iterable[Run]) -> dict[tuple[str, str, str], list[Run]]:
-    """Runs grouped by ``(task, method, scale)`` (seeds of one configuration together)."""
-    groups: dict[tuple[str, str, str], list[Run]] = {}
+def group_runs(runs: Iterable[Run]) -> Groups:
+    """Runs grouped by ``(task, method, scale)`` (seeds of one configuration together).
+
+    Args:
+        runs: the runs, in the order each group keeps.
+
+    Returns:
+        The groups, in the order their first runs come.
+    """
+    groups: Groups = {}
     for r in runs:
         groups.setdefault((r.task, r.method, r.scale), []).append(r)
     return groups
+
+
+def scales(runs: Iterable[Run]) -> list[str]:
+    """The scales of ``runs``, sorted.
+
+    Args:
+        runs: the runs.
+
+    Returns:
+        Each scale once, in sorted order.
+    """
+    return sorted({r.scale for r in runs})
 
 
 def mean_std(values: Iterable[float]) -> tuple[float, float, int]:
@@ -41,10 +81,16 @@ MIN_SEEDS = 3
 
 
 def t_quantile(df: int, level: float = 0.95) -> float:
-    """The two-sided Student-t critical value for ``df`` degrees of freedom."""
-    from scipy.stats import t
+    """The two-sided Student-t critical value for ``df`` degrees of freedom.
 
-    return float(t.ppf(0.5 + level / 2, df))
+    Args:
+        df: degrees of freedom (at least 1).
+        level: the interval's coverage.
+
+    Returns:
+        The ``0.5 + level / 2`` quantile of Student's t with ``df`` degrees of freedom.
+    """
+    return float(student_t.ppf(0.5 + level / 2, df))
 
 
 def mean_ci(values: Iterable[float], level: float = 0.95) -> tuple[float, float, int]:
@@ -60,10 +106,98 @@ def mean_ci(values: Iterable[float], level: float = 0.95) -> tuple[float, float,
     return mean, t_quantile(n - 1, level) * std / math.sqrt(n), n
 
 
-def paired_differences(a: dict[Any, float], b: dict[Any, float]) -> list[float]:
-    """``a[k] - b[k]`` for the keys (seeds) both have with finite values, in key order."""
+def paired_differences(a: Mapping[int, float], b: Mapping[int, float]) -> list[float]:
+    """``a[k] - b[k]`` for the keys (seeds) both have with finite values, in key order.
+
+    Args:
+        a: values by key (seed).
+        b: values by the same keys.
+
+    Returns:
+        The differences, in sorted key order.
+    """
     keys = sorted(k for k in a.keys() & b.keys() if finite(a[k]) and finite(b[k]))
     return [a[k] - b[k] for k in keys]
+
+
+def paired_difference(
+    a: Sequence[Run], b: Sequence[Run], score: Score, level: float = 0.95
+) -> tuple[float, float, int]:
+    """``score`` of the runs ``a`` minus that of ``b``, paired by seed, with its t-interval.
+
+    The one paired comparison of the report and the README's section: only seeds both
+    ran with a finite ``score`` pair (:func:`paired_differences`); the interval is
+    :func:`mean_ci`'s over the differences.
+
+    Args:
+        a: the runs of one setting (one per seed).
+        b: the runs of the setting ``a`` is compared with.
+        score: what is compared (an entry of :data:`SCORES`).
+        level: the interval's coverage.
+
+    Returns:
+        ``(mean, half_width, n)`` of the ``n`` paired differences (see :func:`mean_ci`).
+    """
+    da = {r.seed: score(r) for r in by_seed(a)}
+    db = {r.seed: score(r) for r in by_seed(b)}
+    return mean_ci(paired_differences(da, db), level)
+
+
+def by_seed(runs: Iterable[Run]) -> list[Run]:
+    """``runs`` sorted by seed (then label): the fixed order of every sum over seeds.
+
+    Args:
+        runs: the runs.
+
+    Returns:
+        A new list.
+    """
+    return sorted(runs, key=lambda r: (r.seed, r.label))
+
+
+def hns_table(
+    runs: Sequence[Run], groups: Groups
+) -> tuple[dict[str, dict[str, dict[str, float]]], list[str]]:
+    """HNS of each method's mean MTS per scale and task, and why it is missing where it is.
+
+    Args:
+        runs: the runs.
+        groups: ``runs`` by ``(task, method, scale)`` (:func:`group_runs`).
+
+    Returns:
+        ``({scale: {task: {method: HNS}}}`` for the tasks with human and sparse runs, and one
+        sentence per task without an HNS.
+    """
+    values: dict[str, dict[str, dict[str, float]]] = {}
+    why: list[str] = []
+    for scale in scales(runs):
+        sub = [r for r in runs if r.scale == scale]
+        for t in order_tasks({r.task for r in sub}):
+            h, _, nh = _mts_stats(groups, (t, "human", scale))
+            s, _, ns = _mts_stats(groups, (t, "sparse", scale))
+            missing = [name for name, n in (("human", nh), ("sparse", ns)) if n == 0]
+            if missing:
+                why.append(f"{t} (scale={scale}): not computed, no {' or '.join(missing)} runs "
+                           "with a finite MTS")
+                continue
+            if h < s:
+                why.append(f"{t} (scale={scale}): the human reward's MTS ({fmt_num(h)}) is below "
+                           f"the sparse reward's ({fmt_num(s)}): human reads −1, not +1")
+            row: dict[str, float] = {}
+            for m in order_methods({r.method for r in sub if r.task == t}):
+                mean, _, n = _mts_stats(groups, (t, m, scale))
+                try:
+                    row[m] = hns_score(mean, s, h) if n else math.nan
+                except ValueError as err:
+                    why.append(f"{t} (scale={scale}): {err}")
+                    break
+            else:
+                values.setdefault(scale, {})[t] = row
+    return values, why
+
+
+def _mts_stats(groups: Groups, key: tuple[str, str, str]) -> tuple[float, float, int]:
+    return mean_std(r.mts for r in groups.get(key, []))
 
 
 def fmt_mean_ci(mean: float, half: float, n: int, show_n: bool = True) -> str:
