@@ -22,9 +22,8 @@ import os
 import secrets
 import shutil
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -44,15 +43,16 @@ from roska.config import (
 )
 from roska.envs import task_card, task_class
 from roska.evolution.executors import make_executor
-from roska.evolution.orchestrator import CoEvolution, RoundFailed
+from roska.evolution.orchestrator import CoEvolution, RoundFailed, designer_for
+from roska.evolution.store import RunStore
 from roska.evolution.workers import WorkerLimits
 from roska.llm.base import LLMError
-from roska.llm.factory import make_designer
 from roska.procs import die_with_parent, fix_torch_threads
 from roska.publish import publish, published_summary
 from roska.records import CorruptRecord, RecordError, Summary
 from roska.rl.loggers import close_logger, make_logger_for
 from roska.rundir import (
+    RunLayout,
     RunLock,
     check_new_run_dir,
     describe_run_dir,
@@ -63,43 +63,9 @@ from roska.rundir import (
 log = logging.getLogger(__name__)
 
 
-class LazyDesigner:
-    """A designer built on its first request.
-
-    A resumed run replays its stored replies and never asks for them again: it needs the
-    designer (and its API key) only when it must ask for a new reply.
-    """
-
-    def __init__(self, make: Callable[[], Any]) -> None:
-        self._make = make
-        self._inner: Any = None
-
-    @property
-    def inner(self) -> Any:
-        """The designer, built now if it was not yet."""
-        if self._inner is None:
-            self._inner = self._make()
-        return self._inner
-
-    def generate(self, request: Any) -> Any:
-        return self.inner.generate(request)
-
-
-def designer_for(cfg: Config, run_dir: Path, lazy: bool = False) -> Any:
-    """The reward designer of ``cfg.llm`` (``None`` for rows that never ask one).
-
-    ``lazy``: built on its first request (:class:`LazyDesigner`; resumed runs).
-    """
-    if cfg.method.rewards != "designer":
-        return None
-    if lazy:
-        return LazyDesigner(lambda: make_designer(cfg.llm, run_dir, seed=cfg.seed))
-    return make_designer(cfg.llm, run_dir, seed=cfg.seed)
-
-
 def finished_summary(run_dir: Path) -> Summary | None:
     """The summary of a run in ``run_dir`` that finished (``None``: unfinished or stopped)."""
-    path = run_dir / "summary.json"
+    path = RunLayout(run_dir).summary_file
     if not path.exists():
         return None
     try:
@@ -146,7 +112,7 @@ def _run_locked(cfg: Config, run_dir: Path, resumed: bool) -> Summary:
             done = finished_summary(run_dir)
             if done is not None:
                 return done
-        (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(OmegaConf.structured(cfg)))
+        RunStore(run_dir, lock).save_config(cfg)
         card = task_card(cfg.task.name, cfg.task.kwargs, cfg.task.description)
         designer = designer_for(cfg, run_dir, lazy=resumed)
         logger = make_logger_for(cfg.logger, run_dir)

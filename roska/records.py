@@ -674,9 +674,114 @@ class GaveUpRecord(FileRecord):
     reason: str = ""
 
 
+@dataclasses.dataclass
+class Best:
+    """``theta_best`` and ``R_best`` while a run runs: the state file, the reward, its records, V.
+
+    Not a file: :class:`BestRecord` and ``best/`` are what a run writes of it.
+
+    Attributes:
+        state_path: the trained state (``jobs/<key>/state.pt``).
+        reward: the reward it trained on.
+        code_path: the reward's checked code (``None``: a built-in).
+        code: that code's text ("" for a built-in).
+        records: the epoch records of its last training phase (V is scored on them).
+        score: V.
+        batch: the batch it won.
+        lineage: epochs this policy trained in sequence, from its from-scratch start.
+        state_sha256: SHA-256 of ``state_path``, verified before every use.
+    """
+
+    state_path: str
+    reward: RewardSpec
+    code_path: str | None
+    code: str
+    records: list[dict[str, Any]]
+    score: float
+    batch: int
+    lineage: int = 0
+    state_sha256: str = ""
+
+
+# -- a job's checkpoints (torch files: they hold tensors) --------------------------------------------
+#: version of the checkpoints' layout
+CHECKPOINT_FORMAT = 1
+
+
+@dataclasses.dataclass
+class PhaseCheckpoint:
+    """A job stopped in its final training phase: what its result needs, and the trainer.
+
+    Attributes:
+        job: the job's fingerprint (a checkpoint of another job is refused).
+        search: its alpha search's record (``SearchRecord.to_json()``), if it searched.
+        records: epoch records before the phase (the search's best trial).
+        epochs: epochs trained before the phase.
+        frames: frames trained before the phase.
+        phase: the phase's epoch records so far.
+        log_step: the logger's step at the last epoch (later steps are dropped on resume).
+        trainer: :meth:`~roska.rl.trainer.PPOTrainer.resume_state` at the end of that epoch.
+    """
+
+    job: str
+    search: dict[str, Any] | None
+    records: list[dict[str, Any]]
+    epochs: int
+    frames: int
+    phase: list[dict[str, Any]]
+    log_step: int
+    trainer: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"format": CHECKPOINT_FORMAT, **dataclasses.asdict(self)}
+
+
+@dataclasses.dataclass
+class SearchCheckpoint:
+    """A job stopped in its alpha search: every trial so far, and the best one's policy.
+
+    Attributes:
+        job: the job's fingerprint.
+        trials: per trial, ``alpha``, ``score``, ``epochs``, ``frames``.
+        best: index of the best trial (highest finite score, the first on ties), or ``None``.
+        best_policy: its ``state`` and ``records``, or ``None``.
+    """
+
+    job: str
+    trials: list[dict[str, Any]]
+    best: int | None
+    best_policy: dict[str, Any] | None
+
+    #: ``stage`` of a search checkpoint (one of the final phase has none)
+    STAGE: ClassVar[str] = "search"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"format": CHECKPOINT_FORMAT, "stage": self.STAGE, **dataclasses.asdict(self)}
+
+
+def checkpoint_from_dict(d: Any) -> PhaseCheckpoint | SearchCheckpoint:
+    """The typed checkpoint of a loaded ``checkpoint.pt``.
+
+    Raises:
+        ValueError: not a checkpoint of :data:`CHECKPOINT_FORMAT` (the message says what).
+    """
+    if not isinstance(d, Mapping) or d.get("format") != CHECKPOINT_FORMAT:
+        raise ValueError(f"not of layout {CHECKPOINT_FORMAT}")
+    try:
+        if d.get("stage") == SearchCheckpoint.STAGE:
+            return SearchCheckpoint(d["job"], list(d["trials"]), d["best"], d["best_policy"])
+        return PhaseCheckpoint(d["job"], d["search"], list(d["records"]), int(d["epochs"]),
+                               int(d["frames"]), list(d["phase"]), int(d["log_step"]),
+                               d["trainer"])
+    except (KeyError, TypeError, ValueError) as err:
+        raise ValueError(f"of layout {CHECKPOINT_FORMAT} but lacks {err}") from None
+
+
 __all__ = [
     "SCHEMA_VERSION",
+    "CHECKPOINT_FORMAT",
     "BatchRecord",
+    "Best",
     "BestEntry",
     "BestRecord",
     "CandidateRecord",
@@ -688,15 +793,18 @@ __all__ = [
     "GaveUpRecord",
     "JobResult",
     "LLMUsage",
+    "PhaseCheckpoint",
     "Record",
     "RecordError",
     "RewardCheck",
     "RewardSpec",
     "RoundsFile",
+    "SearchCheckpoint",
     "SearchRecord",
     "Summary",
     "TermStatsRecord",
     "TrialRecord",
+    "checkpoint_from_dict",
     "epoch_record",
     "path_field",
     "read_json",

@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import datetime
 import errno
 import fcntl
@@ -281,7 +282,9 @@ __all__ = [
     "SAFE_KEYS",
     "RunDirError",
     "RunLock",
+    "RunLayout",
     "RunLocked",
+    "RewardFiles",
     "check_new_run_dir",
     "holds_run_of",
     "config_diff",
@@ -290,25 +293,125 @@ __all__ = [
 ]
 
 
+
+# -- the layout ----------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class RewardFiles:
+    """The files of one reply's reward in its ask directory (``rounds/bNN/askA/``).
+
+    Attributes:
+        name: the reward's name, ``reward_b<NN>_a<A>_k<K>``.
+        directory: the ask directory.
+        code: ``<name>.py``, the checked text (written by the checks when the reply has code).
+        check: ``<name>.check.json``, the :class:`~roska.records.RewardCheck` of a reward
+            that passed.
+        error: ``<name>.error.txt``, the feedback of one that failed.
+    """
+
+    name: str
+    directory: Path
+    code: Path
+    check: Path
+    error: Path
+
+
+class RunLayout:
+    """Where everything of a run directory lies: the one place its paths are built.
+
+    ::
+
+        config.yaml  summary.json  rounds.json  candidates.json  clock.json  .lock
+        rounds/bNN/askA/{request.json, replies.json, <reward>.py, .check.json, .error.txt}
+        rounds/bNN/gave_up.json
+        jobs/<key>/{result.json, state.pt, checkpoint.pt, logs/}
+        retried/<key>.<n>/          an earlier attempt of a job, set aside
+        best/{best.json, policy.pt, actor.pt, reward.py, eval.json}
+
+    Reading a layout touches no file; :class:`~roska.evolution.store.RunStore` adds the
+    writes and the integrity checks.
+
+    Args:
+        root: the run directory.
+    """
+
+    def __init__(self, root: str | os.PathLike[str]) -> None:
+        self.root = Path(root).resolve()
+        self.config_file = self.root / "config.yaml"
+        self.summary_file = self.root / "summary.json"
+        self.rounds_file = self.root / "rounds.json"
+        self.candidates_file = self.root / "candidates.json"
+        self.jobs_dir = self.root / "jobs"
+        self.retried_dir = self.root / "retried"
+        self.best_dir = self.root / "best"
+        self.best_record = self.best_dir / "best.json"
+        self.best_policy = self.best_dir / "policy.pt"
+        self.best_actor = self.best_dir / "actor.pt"
+        self.best_reward = self.best_dir / "reward.py"
+        self.eval_file = self.best_dir / "eval.json"
+
+    def batch_dir(self, batch: int) -> Path:
+        """``rounds/bNN``: the asks of batch ``batch``."""
+        return self.root / "rounds" / f"b{batch:02d}"
+
+    def ask_dir(self, batch: int, attempt: int) -> Path:
+        """``rounds/bNN/askA``: one request to the designer, its replies and their checks."""
+        return self.batch_dir(batch) / f"ask{attempt}"
+
+    def replies_file(self, batch: int, attempt: int) -> Path:
+        return self.ask_dir(batch, attempt) / "replies.json"
+
+    def request_file(self, batch: int, attempt: int) -> Path:
+        return self.ask_dir(batch, attempt) / "request.json"
+
+    def gave_up_file(self, batch: int) -> Path:
+        return self.batch_dir(batch) / "gave_up.json"
+
+    def reward_files(self, batch: int, attempt: int, k: int) -> RewardFiles:
+        """The files of reply ``k`` of ask ``attempt`` of batch ``batch``."""
+        d = self.ask_dir(batch, attempt)
+        name = f"reward_b{batch:02d}_a{attempt}_k{k}"
+        return RewardFiles(name, d, d / f"{name}.py", d / f"{name}.check.json",
+                           d / f"{name}.error.txt")
+
+    def batches_asked(self) -> int:
+        """How many ``rounds/bNN`` directories there are."""
+        rounds = self.root / "rounds"
+        return len(list(rounds.glob("b*"))) if rounds.is_dir() else 0
+
+    def job_dir(self, key: str) -> Path:
+        """``jobs/<key>``: a job's result, state, checkpoint and logs."""
+        return self.jobs_dir / key
+
+    def job_dirs(self) -> list[Path]:
+        """Every job directory, by key."""
+        return sorted(p for p in self.jobs_dir.iterdir() if p.is_dir()) if self.jobs_dir.is_dir() else []
+
+    @staticmethod
+    def result_file(job_dir: Path) -> Path:
+        return job_dir / "result.json"
+
+    @staticmethod
+    def checkpoint_file(job_dir: Path) -> Path:
+        return job_dir / "checkpoint.pt"
+
+
 def describe_run_dir(run_dir: Path) -> str:
     """What a run directory holds, in a few words, for the line a resume starts with.
 
     E.g. ``"2 batches asked; 5 jobs finished, 1 to continue from its checkpoint; finished
     before"`` (nothing is read but file names and ``summary.json``'s status).
     """
-    run_dir = Path(run_dir)
-    batches = len(list((run_dir / "rounds").glob("b*"))) if (run_dir / "rounds").is_dir() else 0
-    jobs = run_dir / "jobs"
-    done = len(list(jobs.glob("*/result.json"))) if jobs.is_dir() else 0
-    partial = [
-        p for p in (jobs.glob("*/checkpoint.pt") if jobs.is_dir() else [])
-        if not (p.parent / "result.json").exists()
-    ]
+    layout = RunLayout(run_dir)
+    batches = layout.batches_asked()
+    jobs = layout.job_dirs()
+    done = sum(layout.result_file(d).exists() for d in jobs)
+    partial = [d for d in jobs
+               if layout.checkpoint_file(d).exists() and not layout.result_file(d).exists()]
     parts = [f"{batches} batch{'es' if batches != 1 else ''} asked",
              f"{done} job{'s' if done != 1 else ''} finished"]
     if partial:
         parts[-1] += f", {len(partial)} to continue from its checkpoint"
-    summary = run_dir / "summary.json"
+    summary = layout.summary_file
     if summary.exists():
         try:
             status = json.loads(summary.read_text()).get("status", "")

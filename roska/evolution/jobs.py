@@ -28,17 +28,27 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from tensorboard.compat.proto.event_pb2 import Event, SessionLog
+from torchrl.record.loggers import TensorboardLogger
 
 from roska.config import MethodConfig, PPOConfig, TaskConfig
 from roska.envs import task_class
 from roska.envs.card import TaskCard
 from roska.evolution.policy import TrainedPolicy, evolve_policy, fresh_init_state
 from roska.evolution.search import EvalResult, Evaluate, search_for
-from roska.records import JobResult, RewardSpec, SearchRecord
+from roska.records import (
+    JobResult,
+    PhaseCheckpoint,
+    RewardSpec,
+    SearchCheckpoint,
+    SearchRecord,
+    checkpoint_from_dict,
+)
 from roska.reward.builtin import builtin_reward
 from roska.reward.pipeline import load_checked_reward
 from roska.rl.loggers import make_logger_for
 from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed
+from roska.rl.transforms import RewardFunction
 from roska.torch_state import clean_torch_state, torch_threads
 
 log = logging.getLogger(__name__)
@@ -104,13 +114,11 @@ class TrainJob:
 
 
 #: a job's checkpoint (of its alpha search or its final training phase), in its directory (removed
-#: when it finishes)
+#: when it finishes): a :class:`~roska.records.SearchCheckpoint` or
+#: :class:`~roska.records.PhaseCheckpoint`
 CHECKPOINT = "checkpoint.pt"
-#: version of the checkpoint's layout
-CHECKPOINT_FORMAT = 1
-#: ``stage`` of a checkpoint written during a job's alpha search (one of its final training
-#: phase has no ``stage``)
-SEARCH_STAGE = "search"
+#: ``stage`` of a checkpoint written during a job's alpha search
+SEARCH_STAGE = SearchCheckpoint.STAGE
 #: TrainJob fields that do not change what a job trains (where it writes, how it logs, the
 #: threads: MuJoCo simulates each copy alike on any number; torch may round some kernels
 #: differently, so a job resumed under another executor's thread count continues with it),
@@ -134,7 +142,7 @@ def checkpoint_path(job: TrainJob) -> Path:
     return Path(job.out_dir) / CHECKPOINT
 
 
-def load_checkpoint(job: TrainJob) -> dict[str, Any] | None:
+def load_checkpoint(job: TrainJob) -> PhaseCheckpoint | SearchCheckpoint | None:
     """``job``'s checkpoint, if its directory holds one (``None``: none).
 
     Raises:
@@ -145,14 +153,16 @@ def load_checkpoint(job: TrainJob) -> dict[str, Any] | None:
     if not path.is_file():
         return None
     try:
-        ckpt = torch.load(path, weights_only=False)
+        raw = torch.load(path, weights_only=False)
     except Exception as err:  # noqa: BLE001 - any unreadable file is one to set aside
         raise CheckpointMismatch(
             f"its checkpoint {path} does not load ({type(err).__name__}: truncated or damaged?)"
         ) from err
-    if not isinstance(ckpt, dict) or ckpt.get("format") != CHECKPOINT_FORMAT:
-        raise CheckpointMismatch(f"its checkpoint {path} is not of layout {CHECKPOINT_FORMAT}")
-    if ckpt.get("job") != job_fingerprint(job):
+    try:
+        ckpt = checkpoint_from_dict(raw)
+    except ValueError as err:
+        raise CheckpointMismatch(f"its checkpoint {path} is {err}") from None
+    if ckpt.job != job_fingerprint(job):
         raise CheckpointMismatch(
             f"its checkpoint {path} was written by another job (its reward, seed, configs or "
             "start state differ)"
@@ -187,9 +197,6 @@ def purge_tensorboard_after(logger: Any, last_step: int) -> None:
     ``START`` event, as ``SummaryWriter(purge_step=...)`` writes), so the killed attempt's
     steps after the checkpoint are not shown beside the resumed ones.
     """
-    from tensorboard.compat.proto.event_pb2 import Event, SessionLog
-    from torchrl.record.loggers import TensorboardLogger
-
     for lg in getattr(logger, "loggers", [logger]):
         if isinstance(lg, TensorboardLogger):
             writer = lg.experiment._get_file_writer()
@@ -248,7 +255,7 @@ def fault_of(err: BaseException) -> str:
     return "infrastructure" if isinstance(err, INFRASTRUCTURE_ERRORS) else "candidate"
 
 
-def _code_reward(job: TrainJob) -> Any:
+def _code_reward(job: TrainJob) -> RewardFunction | None:
     """The job's checked reward, loaded once (``None`` for a built-in: it needs its task)."""
     if job.reward.kind == "builtin":
         return None
@@ -258,116 +265,138 @@ def _code_reward(job: TrainJob) -> Any:
 
 
 def _run_job(job: TrainJob, progress: Callable[[float], None] | None = None) -> JobResult:
-    out = Path(job.out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    records: list[dict[str, Any]] = []
-    search_rec = None
-    epochs = frames = 0
-    status, reason, fault = "ok", "", ""
-    trainer = None
-    on_epoch = None if progress is None else (lambda rec: progress(rec.wall_s))
-    try:
-        code_reward = _code_reward(job)
-        resumed = load_checkpoint(job)
-        searched = None  # a checkpoint of the alpha search's trials
-        if resumed is not None and resumed.get("stage") == SEARCH_STAGE:
-            searched, resumed = resumed, None
-        since = None  # when the last checkpoint was written (None: now)
-
-        def make_trainer(logger: Any = None) -> PPOTrainer:
-            # task_class imports task.module first: a worker process starts without your task
-            task = task_class(job.task.name, job.task.module)(
-                num_envs=job.num_envs,
-                seed=job.seed,
-                nthread=job.mujoco_threads,
-                **job.task.kwargs,
-            )
-            reward = code_reward if code_reward is not None else builtin_reward(job.reward.name, task)
-            return PPOTrainer(
-                task, reward, job.ppo, seed=job.seed, logger=logger, on_epoch=on_epoch,
-                reward_max_step_ms=job.reward_max_step_ms,
-            )
-
-        if resumed is not None:  # the final phase of an attempt that was stopped
-            if resumed["search"] is not None:
-                search_rec = SearchRecord.from_json(resumed["search"])
-            records = list(resumed["records"])
-            epochs, frames = int(resumed["epochs"]), int(resumed["frames"])
-            phase = list(resumed["phase"])
-            truncate_csv_scalars(out, int(resumed["log_step"]))
-            logger = make_logger_for(job.logger, out)
-            purge_tensorboard_after(logger, int(resumed["log_step"]))
-            trainer = make_trainer(logger)
-            trainer.load_resume_state(resumed["trainer"])
-        else:
-            phase = []
-            start = torch.load(job.start_state, weights_only=False) if job.start_state else None
-            if job.search is not None:
-                plan = job.search
-                if job.card is None:
-                    raise ValueError(f"job {job.key}: a search job needs the task's card")
-                init = fresh_init_state(
-                    job.card.observation_dim, job.card.action_dim, job.ppo, plan.init_seed
-                )
-
-                def search(trials: _SearchCheckpointer) -> Any:
-                    return evolve_policy(
-                        search_for(plan.method, job.seed),
-                        make_trainer,
-                        start,
-                        init,
-                        plan.epochs,
-                        plan.method.score_window or None,
-                        around=trials,
-                    )
-
-                trials = _SearchCheckpointer(job, searched)
-                try:
-                    res = search(trials)
-                except _ReplayMismatch as err:  # e.g. resumed under another torch thread count
-                    log.warning("job %s: %s; searching again from its first trial", job.key, err)
-                    trials = _SearchCheckpointer(job, None)
-                    res = search(trials)
-                since = trials.last
-                search_rec = SearchRecord.from_json(res.to_dict())
-                epochs, frames = res.total_epochs, res.total_frames
-                records = [r.to_dict() for r in res.best_state.records]
-                start = res.best_state.state
-            trainer = make_trainer(make_logger_for(job.logger, out))
-            if start is not None:
-                trainer.load_state_dict(start)
-        fpe = trainer.frames_per_epoch
-        saver = _Checkpointer(job, trainer, search_rec, records, epochs, frames, phase, since)
-        try:
-            recs = trainer.learn(job.epochs - len(phase), callback=saver)
-            failed = None
-        except TrainingFailed as err:
-            recs, failed = err.records, err
-        recs = phase + [r.to_dict() for r in recs]
-        if failed is not None:
-            status, reason, fault = "failed", failed.reason, "candidate"
-        records += recs
-        epochs += len(recs)
-        frames += len(recs) * fpe
-    except Exception as err:  # a search where every alpha failed, a reward that won't load
-        status, reason, fault = "failed", f"{type(err).__name__}: {err}", fault_of(err)
-        if search_rec is None and hasattr(err, "trials"):
-            trials = list(err.trials)
-            epochs += sum(t.epochs for t in trials)
-            frames += sum(t.frames for t in trials)
-    state_path = None
-    if trainer is not None and status == "ok":
-        state_path = str(out / "state.pt")
-        trainer.save(state_path)
-    if trainer is not None:
-        trainer.close()
-    result = JobResult(
-        key=job.key, status=status, reason=reason, fault=fault, records=records, search=search_rec,
-        state_path=state_path, epochs=epochs, frames=frames,
-    )
+    result = _JobRun(job, progress).run()
     result.save(result_path(job))
     checkpoint_path(job).unlink(missing_ok=True)  # the result supersedes it
     return result
+
+
+class _JobRun:
+    """One run of a job: resume or start (alpha search, start state), train, save.
+
+    Holds what the job's result accumulates: the records and counts before the final phase,
+    the search's record, and the trainer of the final phase.
+    """
+
+    def __init__(self, job: TrainJob, progress: Callable[[float], None] | None) -> None:
+        self.job, self.out = job, Path(job.out_dir)
+        self.on_epoch = None if progress is None else (lambda rec: progress(rec.wall_s))
+        self.records: list[dict[str, Any]] = []
+        self.search: SearchRecord | None = None
+        self.epochs = self.frames = 0
+        self.trainer: PPOTrainer | None = None
+        self.code_reward: RewardFunction | None = None
+
+    def make_trainer(self, logger: Any = None) -> PPOTrainer:
+        """A trainer of the job's task, reward, PPO config and seed."""
+        job = self.job
+        # task_class imports task.module first: a worker process starts without your task
+        task = task_class(job.task.name, job.task.module)(
+            num_envs=job.num_envs, seed=job.seed, nthread=job.mujoco_threads, **job.task.kwargs,
+        )
+        reward = (self.code_reward if self.code_reward is not None
+                  else builtin_reward(job.reward.name, task))
+        return PPOTrainer(task, reward, job.ppo, seed=job.seed, logger=logger,
+                          on_epoch=self.on_epoch, reward_max_step_ms=job.reward_max_step_ms)
+
+    def run(self) -> JobResult:
+        self.out.mkdir(parents=True, exist_ok=True)
+        status, reason, fault = "ok", "", ""
+        try:
+            self.code_reward = _code_reward(self.job)
+            ckpt = load_checkpoint(self.job)
+            if isinstance(ckpt, PhaseCheckpoint):  # the final phase of an attempt that stopped
+                phase, since = self._resume(ckpt), None
+            else:
+                phase, since = [], self._start(ckpt)
+            status, reason = self._train(phase, since)
+            fault = "candidate" if status == "failed" else ""
+        except Exception as err:  # a search where every alpha failed, a reward that won't load
+            status, reason, fault = "failed", f"{type(err).__name__}: {err}", fault_of(err)
+            if self.search is None and hasattr(err, "trials"):
+                self.epochs += sum(t.epochs for t in err.trials)
+                self.frames += sum(t.frames for t in err.trials)
+        state_path = None
+        if self.trainer is not None:
+            if status == "ok":
+                state_path = str(self.out / "state.pt")
+                self.trainer.save(state_path)
+            self.trainer.close()
+        return JobResult(
+            key=self.job.key, status=status, reason=reason, fault=fault, records=self.records,
+            search=self.search, state_path=state_path, epochs=self.epochs, frames=self.frames,
+        )
+
+    def _resume(self, ckpt: PhaseCheckpoint) -> list[dict[str, Any]]:
+        """The trainer as the checkpoint left it; returns the phase's records so far."""
+        if ckpt.search is not None:
+            self.search = SearchRecord.from_json(ckpt.search)
+        self.records = list(ckpt.records)
+        self.epochs, self.frames = ckpt.epochs, ckpt.frames
+        truncate_csv_scalars(self.out, ckpt.log_step)
+        logger = make_logger_for(self.job.logger, self.out)
+        purge_tensorboard_after(logger, ckpt.log_step)
+        self.trainer = self.make_trainer(logger)
+        self.trainer.load_resume_state(ckpt.trainer)
+        return list(ckpt.phase)
+
+    def _start(self, searched: SearchCheckpoint | None) -> float | None:
+        """The final phase's trainer, from scratch, the start state or the search's best.
+
+        Returns when the search last wrote a checkpoint (``None``: no search).
+        """
+        job = self.job
+        start = torch.load(job.start_state, weights_only=False) if job.start_state else None
+        since = None
+        if job.search is not None:
+            start, since = self._search(start, searched)
+        self.trainer = self.make_trainer(make_logger_for(job.logger, self.out))
+        if start is not None:
+            self.trainer.load_state_dict(start)
+        return since
+
+    def _search(self, start: Any, searched: SearchCheckpoint | None) -> tuple[Any, float]:
+        """Run the alpha search (replaying ``searched``'s trials); returns its best state."""
+        job, plan = self.job, self.job.search
+        assert plan is not None
+        if job.card is None:
+            raise ValueError(f"job {job.key}: a search job needs the task's card")
+        init = fresh_init_state(job.card.observation_dim, job.card.action_dim, job.ppo,
+                                plan.init_seed)
+
+        def search(trials: _SearchCheckpointer) -> Any:
+            return evolve_policy(search_for(plan.method, job.seed), self.make_trainer, start,
+                                 init, plan.epochs, plan.method.score_window or None,
+                                 around=trials)
+
+        trials = _SearchCheckpointer(job, searched)
+        try:
+            res = search(trials)
+        except _ReplayMismatch as err:  # e.g. resumed under another torch thread count
+            log.warning("job %s: %s; searching again from its first trial", job.key, err)
+            trials = _SearchCheckpointer(job, None)
+            res = search(trials)
+        self.search = SearchRecord.from_json(res.to_dict())
+        self.epochs, self.frames = res.total_epochs, res.total_frames
+        self.records = [r.to_dict() for r in res.best_state.records]
+        return res.best_state.state, trials.last
+
+    def _train(self, phase: list[dict[str, Any]], since: float | None) -> tuple[str, str]:
+        """Train the final phase's remaining epochs; returns the status and the reason."""
+        trainer = self.trainer
+        assert trainer is not None
+        saver = _Checkpointer(self.job, trainer, self.search, self.records, self.epochs,
+                              self.frames, phase, since)
+        status, reason = "ok", ""
+        try:
+            recs = trainer.learn(self.job.epochs - len(phase), callback=saver)
+        except TrainingFailed as err:
+            recs, status, reason = err.records, "failed", err.reason
+        done = phase + [r.to_dict() for r in recs]
+        self.records += done
+        self.epochs += len(done)
+        self.frames += len(done) * trainer.frames_per_epoch
+        return status, reason
 
 
 class _Checkpointer:
@@ -382,14 +411,8 @@ class _Checkpointer:
                  records: list[dict[str, Any]], epochs: int, frames: int,
                  phase: list[dict[str, Any]], since: float | None = None) -> None:
         self.job, self.trainer = job, trainer
-        self.head = {
-            "format": CHECKPOINT_FORMAT,
-            "job": job_fingerprint(job),
-            "search": None if search is None else search.to_json(),
-            "records": list(records),
-            "epochs": epochs,
-            "frames": frames,
-        }
+        self.search = None if search is None else search.to_json()
+        self.records, self.epochs, self.frames = list(records), epochs, frames
         self.phase = list(phase)
         self.last = time.monotonic() if since is None else since
 
@@ -399,17 +422,17 @@ class _Checkpointer:
             return  # none asked for, or the phase is over: the result follows
         if time.monotonic() - self.last < self.job.checkpoint_s:
             return
-        _write_checkpoint(self.job, {**self.head, "phase": self.phase,
-                                     "log_step": self.trainer.frames,
-                                     "trainer": self.trainer.resume_state()})
+        _write_checkpoint(self.job, PhaseCheckpoint(
+            job_fingerprint(self.job), self.search, self.records, self.epochs, self.frames,
+            self.phase, self.trainer.frames, self.trainer.resume_state()))
         self.last = time.monotonic()
 
 
-def _write_checkpoint(job: TrainJob, ckpt: dict[str, Any]) -> None:
+def _write_checkpoint(job: TrainJob, ckpt: PhaseCheckpoint | SearchCheckpoint) -> None:
     """Write ``job``'s checkpoint whole or not at all (a kill mid-write keeps the last one)."""
     path = checkpoint_path(job)
     tmp = path.with_suffix(".tmp")
-    torch.save(ckpt, tmp)
+    torch.save(ckpt.to_dict(), tmp)
     os.replace(tmp, path)
 
 
@@ -430,14 +453,14 @@ class _SearchCheckpointer:
 
     Args:
         job: the search job.
-        done: a checkpoint of this job's search (``stage`` :data:`SEARCH_STAGE`), or ``None``.
+        done: a checkpoint of this job's search, or ``None``.
     """
 
-    def __init__(self, job: TrainJob, done: dict[str, Any] | None) -> None:
+    def __init__(self, job: TrainJob, done: SearchCheckpoint | None) -> None:
         self.job = job
-        self.trials: list[dict[str, Any]] = [] if done is None else list(done["trials"])
-        self.best: int | None = None if done is None else done["best"]
-        self.best_policy: dict[str, Any] | None = None if done is None else done["best_policy"]
+        self.trials: list[dict[str, Any]] = [] if done is None else list(done.trials)
+        self.best: int | None = None if done is None else done.best
+        self.best_policy: dict[str, Any] | None = None if done is None else done.best_policy
         self.asked = 0
         self.last = time.monotonic()
 
@@ -452,7 +475,7 @@ class _SearchCheckpointer:
                         f"attempt {t['alpha']!r}"
                     )
                 policy = None
-                if i == self.best:
+                if i == self.best and self.best_policy is not None:
                     recs = [EpochRecord(**r) for r in self.best_policy["records"]]
                     policy = TrainedPolicy(self.best_policy["state"], recs)
                 return EvalResult(t["score"], t["epochs"], t["frames"], policy)
@@ -473,7 +496,6 @@ class _SearchCheckpointer:
                                 "records": [r.to_dict() for r in res.state.records]}
         if self.job.checkpoint_s <= 0 or time.monotonic() - self.last < self.job.checkpoint_s:
             return
-        _write_checkpoint(self.job, {"format": CHECKPOINT_FORMAT, "job": job_fingerprint(self.job),
-                                     "stage": SEARCH_STAGE, "trials": self.trials,
-                                     "best": self.best, "best_policy": self.best_policy})
+        _write_checkpoint(self.job, SearchCheckpoint(job_fingerprint(self.job), self.trials,
+                                                     self.best, self.best_policy))
         self.last = time.monotonic()

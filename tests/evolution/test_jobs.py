@@ -14,7 +14,6 @@ from roska.config import MethodConfig, PPOConfig, TaskConfig
 from roska.envs.card import task_card
 from roska.evolution.jobs import (
     CHECKPOINT,
-    SEARCH_STAGE,
     CheckpointMismatch,
     SearchPlan,
     TrainJob,
@@ -23,7 +22,7 @@ from roska.evolution.jobs import (
     run_job,
     truncate_csv_scalars,
 )
-from roska.records import RewardSpec
+from roska.records import RewardSpec, SearchCheckpoint
 
 PPO = PPOConfig(horizon=8, minibatch_size=32, ppo_epochs=2, actor_hidden=[32], critic_hidden=[32])
 TIMINGS = ("collect_s", "update_s", "wall_s")
@@ -78,7 +77,7 @@ def test_a_job_killed_after_a_checkpoint_continues_bit_for_bit(tmp_path):
     with pytest.raises(Killed):
         run_job(job, _killed_after(4))
     ckpt = load_checkpoint(job)
-    assert len(ckpt["phase"]) == 3  # epoch 4 was logged, not checkpointed
+    assert len(ckpt.phase) == 3  # epoch 4 was logged, not checkpointed
     assert (tmp_path / "cut" / "logs" / "scalars" / "task_score.csv").read_text().count("\n") == 4
     resumed = run_job(job)
     assert resumed.status == "ok" and resumed.epochs == whole.epochs == 6
@@ -100,7 +99,7 @@ def test_a_search_job_killed_in_its_final_phase_keeps_its_search(tmp_path):
     n_search = whole.search.trials[0].epochs * len(whole.search.trials)
     with pytest.raises(Killed):
         run_job(job, _killed_after(n_search + 3))
-    assert len(load_checkpoint(job)["phase"]) == 2
+    assert len(load_checkpoint(job).phase) == 2
     resumed = run_job(job)
     def search(r):
         return {k: v for k, v in r.search.to_json().items() if k != "overhead_s"}
@@ -138,8 +137,8 @@ def test_a_job_killed_in_its_alpha_search_replays_its_finished_trials(tmp_path, 
     with pytest.raises(Killed):  # in trial 2's first epoch: trials 0 and 1 are in the checkpoint
         run_job(job, _killed_after(5))
     ckpt = load_checkpoint(job)
-    assert ckpt["stage"] == SEARCH_STAGE and len(ckpt["trials"]) == 2
-    assert [t["alpha"] for t in ckpt["trials"]] == [t.alpha for t in whole.search.trials[:2]]
+    assert isinstance(ckpt, SearchCheckpoint) and len(ckpt.trials) == 2
+    assert [t["alpha"] for t in ckpt.trials] == [t.alpha for t in whole.search.trials[:2]]
     trained = []
     resumed = run_job(job, _counting(trained))
     assert len(trained) == 2 + 3  # trial 2 and the final phase; trials 0 and 1 were replayed
@@ -159,7 +158,7 @@ def test_a_job_killed_between_its_search_and_its_first_phase_checkpoint_keeps_th
     with pytest.raises(Killed):  # the final phase's first epoch, before its checkpoint
         run_job(job, _killed_after(2 + 2 + 1))
     ckpt = load_checkpoint(job)
-    assert ckpt["stage"] == SEARCH_STAGE and len(ckpt["trials"]) == 2
+    assert isinstance(ckpt, SearchCheckpoint) and len(ckpt.trials) == 2
     trained = []
     resumed = run_job(job, _counting(trained))
     assert len(trained) == 3  # only the final phase: the best trial's state came from the file
