@@ -337,6 +337,7 @@ class RunLayout:
     def __init__(self, root: str | os.PathLike[str]) -> None:
         self.root = Path(root).resolve()
         self.config_file = self.root / "config.yaml"
+        self.hydra_config_file = self.root / ".hydra" / "config.yaml"
         self.summary_file = self.root / "summary.json"
         self.rounds_file = self.root / "rounds.json"
         self.candidates_file = self.root / "candidates.json"

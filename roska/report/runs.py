@@ -16,7 +16,10 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+from omegaconf import OmegaConf
+
 from roska.records import BatchRecord, JobResult, RecordError, RoundsFile, Summary
+from roska.rundir import RunLayout
 
 #: Row order of the tables (the paper's Table 1 order, the budget-matched baselines after the
 #: paper's); other methods follow, sorted.
@@ -212,12 +215,10 @@ def _load(cls: Any, path: Path, notes: list[str], what: str) -> Any:
     return None
 
 
-def _read_config(path: Path, notes: list[str]) -> dict[str, Any] | None:
-    for p in (path / "config.yaml", path / ".hydra" / "config.yaml"):
+def _read_config(layout: RunLayout, notes: list[str]) -> dict[str, Any] | None:
+    for p in (layout.config_file, layout.hydra_config_file):
         if p.is_file():
             try:
-                from omegaconf import OmegaConf
-
                 cfg = OmegaConf.to_container(OmegaConf.load(p), resolve=False)
             except Exception as err:  # a truncated or hand-edited file
                 notes.append(f"`{p.name}` unreadable ({type(err).__name__})")
@@ -237,20 +238,21 @@ def load_run(path: Path, skipped: list[str] | None = None) -> Run | None:
         The run with what could be read; :attr:`Run.notes` says what could not.
     """
     notes: list[str] = []
+    layout = RunLayout(path)
     try:
-        summary = Summary.load(path / "summary.json")
+        summary = Summary.load(layout.summary_file)
     except RecordError as err:
         if skipped is not None:
-            skipped.append(f"`{path}`: {str(err).replace(str(path / 'summary.json'), '`summary.json`')}")
+            msg = str(err).replace(str(layout.summary_file), "`summary.json`")
+            skipped.append(f"`{path}`: {msg.replace(str(path / 'summary.json'), '`summary.json`')}")
         return None
-    run = Run(path=path, summary=summary, notes=notes, config=_read_config(path, notes))
-    rounds = _load(RoundsFile, path / "rounds.json", notes, "rounds")
+    run = Run(path=path, summary=summary, notes=notes, config=_read_config(layout, notes))
+    rounds = _load(RoundsFile, layout.rounds_file, notes, "rounds")
     run.rounds = rounds.batches if rounds is not None else []
-    jobs_dir = path / "jobs"
-    if jobs_dir.is_dir():
-        for d in sorted(jobs_dir.iterdir()):
-            if (d / "result.json").exists():
-                res = _load(JobResult, d / "result.json", notes, f"job {d.name}")
+    if layout.jobs_dir.is_dir():
+        for d in layout.job_dirs():
+            if layout.result_file(d).exists():
+                res = _load(JobResult, layout.result_file(d), notes, f"job {d.name}")
                 if res is not None:
                     run.jobs[d.name] = res
     else:
