@@ -1,4 +1,11 @@
-"""Build the configured reward designer from an :class:`~roska.config.LLMConfig`."""
+"""Build the configured reward designer from an :class:`~roska.config.LLMConfig`.
+
+The designers of roska's own are imported here at the top; only
+:mod:`roska.llm.litellm_client` is imported where ``provider: litellm`` asks for it, because
+importing litellm takes seconds (``python -X importtime``: litellm 13.3 s against 1.2 s for
+this module with all it imports, on a busy two-core machine), and an offline, files or replayed
+run never needs it.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +14,9 @@ from typing import Any
 
 from roska.config import LLMConfig
 from roska.llm.base import LLMConfigError, RewardDesigner
+from roska.llm.cache import CachedDesigner, ResponseCache
+from roska.llm.files import FileDesigner
+from roska.llm.offline import OfflineDesigner
 
 #: providers :func:`make_designer` knows
 PROVIDERS = ("offline", "litellm", "files")
@@ -77,19 +87,13 @@ def make_designer(
     """
     provider = (cfg.provider or "").strip().lower()
     if provider == "offline":
-        from roska.llm.offline import OfflineDesigner
-
         try:
             return OfflineDesigner(seed=seed, drift=getattr(cfg, "drift", 0.3), run_dir=run_dir)
         except ValueError as err:
             raise LLMConfigError(str(err)) from None
     if provider == "files":
-        from roska.llm.files import FileDesigner
-
         return FileDesigner(getattr(cfg, "path", ""), run_dir=run_dir)
     if provider == "litellm":
-        from roska.llm.cache import CachedDesigner, ResponseCache
-
         directory = cache_dir_for(cfg, run_dir) if (cfg.cache or cfg.replay) else None
         if cfg.replay:
             if directory is None:
@@ -97,6 +101,7 @@ def make_designer(
             return CachedDesigner(
                 None, ResponseCache(directory), cfg.model, cfg.temperature, replay=True
             )
+        # the one import inside a function: litellm's import time (see the module's docstring)
         from roska.llm.litellm_client import LiteLLMClient
 
         client = LiteLLMClient(

@@ -9,10 +9,10 @@ does not know which method asked: every method gets the same designer.
 Modules:
 
 * :mod:`~roska.llm.offline.transforms`: the transform table (code templates, flat-term repair);
-* :mod:`~roska.llm.offline.library`: the term libraries (one table per family), helpers,
-  family detection;
+* :mod:`~roska.llm.offline.library`: the term libraries (one table per family), helpers;
 * :mod:`~roska.llm.offline.generic`: the generic library, built from the field table of a task
   no family knows (distances to targets, velocities, action costs, posture);
+* :mod:`~roska.llm.offline.families`: which of those a task gets (family detection);
 * :mod:`~roska.llm.offline.design`: a design, its fingerprint and its ``# roska-design:`` JSON;
 * :mod:`~roska.llm.offline.render`: a design as python source and prose;
 * :mod:`~roska.llm.offline.rules`: the analysis rules, registered objects applied in order;
@@ -48,6 +48,7 @@ from roska.llm.offline.drift import (
     resolve_drift,
     revise,
 )
+from roska.llm.offline.families import family_for, family_named
 from roska.llm.offline.generic import GENERIC, generic_family
 from roska.llm.offline.library import (
     FAMILIES,
@@ -59,8 +60,6 @@ from roska.llm.offline.library import (
     OfflineDesignError,
     TermDef,
     TransformSpec,
-    family_for,
-    family_named,
 )
 from roska.llm.offline.render import describe, render_code
 from roska.llm.offline.rules import (

@@ -13,7 +13,8 @@ import numpy as np
 from roska.llm.base import DesignContext, DesignRequest, Reply, estimate_tokens
 from roska.llm.offline.design import Design, Fingerprint, parse_design
 from roska.llm.offline.drift import DEFAULT_DRIFT, profile_for, resolve_drift, revise
-from roska.llm.offline.library import Family, OfflineDesignError, TermDef, family_for
+from roska.llm.offline.families import family_for
+from roska.llm.offline.library import Family, OfflineDesignError, TermDef
 from roska.llm.offline.render import describe, render_code
 from roska.llm.offline.rules import Revision, apply_rules
 from roska.llm.offline.sampling import REWRITE_EMPHASIS, random_design

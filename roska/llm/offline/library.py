@@ -5,7 +5,8 @@ A term is *available* for a task when every input it reads is a tensor field of 
 IsaacGymEnvs' names share a library. A task's family is the first of :data:`FAMILIES` whose
 task-aligned terms are available: ``hand`` (shadow_hand, allegro_hand, shadow_hand_upside_down),
 ``franka_cabinet``, ``locomotion`` (ant, humanoid). A task none fits (your own) gets the
-generic library built from its field table (:mod:`roska.llm.offline.generic`).
+generic library built from its field table (:mod:`roska.llm.offline.generic`); which family a
+task gets is :mod:`roska.llm.offline.families`' choice, above both.
 """
 
 from __future__ import annotations
@@ -544,64 +545,3 @@ HELPER_DEPS: Mapping[str, tuple[str, ...]] = MappingProxyType(
     {"rotation_angle": ("quat_conjugate", "quat_mul")}
 )
 
-
-def family_for(spec: Mapping[str, Any]) -> Family:
-    """The family whose task-aligned terms ``spec`` supports.
-
-    Args:
-        spec (Mapping[str, FieldSpec]): the task's reward-input spec.
-
-    Returns:
-        Family: the first matching family of :data:`FAMILIES`; for a task none fits (your own
-        task's field names), the generic library built from its field table
-        (:func:`~roska.llm.offline.generic.generic_family`).
-
-    Raises:
-        OfflineDesignError: when not one field is usable (no batched float tensor ``[N]`` or
-            ``[N, k]``).
-    """
-    for fam in FAMILIES:
-        if any(t.primary for t in fam.available(spec)):
-            return fam
-    from roska.llm.offline.generic import generic_family  # local: it builds on this module
-
-    generic = generic_family(spec)
-    if generic is not None:
-        return generic
-    raise OfflineDesignError(
-        "the offline designer has no reward-term library for a task with reward inputs "
-        f"{sorted(spec)} (the generic library needs a batched float tensor field of shape "
-        "[N] or [N, k]); known families: "
-        + "; ".join(
-            f"{f.name} (needs {' + '.join(t.inputs)})"
-            for f in FAMILIES
-            for t in f.terms
-            if t.primary
-        )
-    )
-
-
-def family_named(name: str, spec: Mapping[str, Any] | None = None) -> Family:
-    """The family called ``name``.
-
-    Args:
-        name (str): family name.
-        spec (Mapping[str, FieldSpec] | None): the task's reward-input spec: the generic
-            family (``"generic"``) is built from it.
-
-    Returns:
-        Family: the family.
-
-    Raises:
-        KeyError: for an unknown name (or ``"generic"`` without a spec that has one).
-    """
-    if name == "generic" and spec is not None:
-        from roska.llm.offline.generic import generic_family
-
-        fam = generic_family(spec)
-        if fam is not None:
-            return fam
-    for f in FAMILIES:
-        if f.name == name:
-            return f
-    raise KeyError(f"unknown design family {name!r}")

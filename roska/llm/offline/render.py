@@ -6,7 +6,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from roska.llm.offline.design import DESIGN_TAG, Design, TermChoice, round_sig
-from roska.llm.offline.library import HELPER_DEPS, HELPERS, TermDef, family_named
+from roska.llm.offline.families import family_named
+from roska.llm.offline.library import HELPER_DEPS, HELPERS, TermDef
 from roska.llm.offline.transforms import TRANSFORMS
 
 
