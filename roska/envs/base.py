@@ -186,11 +186,7 @@ class StepOutput:
     human_reward: torch.Tensor
     human_terms: dict[str, torch.Tensor]
     unstable: torch.Tensor
-    step_score: torch.Tensor | None = None
-
-    def __post_init__(self) -> None:
-        if self.step_score is None:
-            self.step_score = self.task_score
+    step_score: torch.Tensor
 
 
 class BatchedTask:
@@ -521,7 +517,7 @@ class BatchedTask:
         return data
 
     def close(self) -> None:
-        self.batch = None  # type: ignore[assignment]
+        self.batch = None
 
 
 def actuated_dof_maps(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from roska.envs.base import FieldSpec
+from roska.envs.registry import make_task
 
 
 @dataclasses.dataclass(frozen=True)
@@ -49,8 +50,6 @@ def task_card(name: str, kwargs: Mapping[str, Any] | None = None, description: s
         kwargs: its constructor kwargs (the run's ``task.kwargs``).
         description: the instruction; empty: the task class's description.
     """
-    from roska.envs.registry import make_task
-
     kwargs = dict(kwargs or {})
     task = make_task(name, num_envs=1, nthread=1, **kwargs)
     try:

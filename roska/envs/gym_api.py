@@ -35,8 +35,9 @@ replays a run.
 from __future__ import annotations
 
 import sys
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from types import FrameType
+from typing import Any, TypeGuard
 
 import gymnasium
 import mujoco
@@ -93,7 +94,7 @@ def seed_copies(task: BatchedTask, ids: np.ndarray, seeds: Sequence[int]) -> Non
         task._rngs[int(i)] = np.random.default_rng(np.random.SeedSequence(int(s)).spawn(1)[0])
 
 
-def _is_int(x: Any) -> bool:
+def _is_int(x: object) -> TypeGuard[int | np.integer]:
     return isinstance(x, (int, np.integer)) and not isinstance(x, bool)
 
 
@@ -113,7 +114,7 @@ class BatchedVectorEnv(gymnasium.vector.VectorEnv):
     """``num_envs`` copies of a task as a Gymnasium ``VectorEnv`` (no per-copy wrapper).
 
     Args:
-        task_cls: the :class:`BatchedTask` subclass.
+        task_cls: the :class:`BatchedTask` subclass, or a factory ``(num_envs=..., **kwargs)``.
         num_envs: number of copies.
         reward: ``"human"`` or ``"task_score"``, what ``step`` returns as reward.
         with_reward_state: also return the reward-input state in ``infos["reward_state"]``
@@ -129,7 +130,7 @@ class BatchedVectorEnv(gymnasium.vector.VectorEnv):
 
     def __init__(
         self,
-        task_cls: type[BatchedTask],
+        task_cls: Callable[..., BatchedTask],
         num_envs: int,
         reward: str = "human",
         with_reward_state: bool = False,
@@ -239,7 +240,7 @@ class BatchedVectorEnv(gymnasium.vector.VectorEnv):
         actions[torch.from_numpy(ids)] = 0.0
         keep = torch.from_numpy(~ended)
         episode_score = task._episode_score
-        task._episode_score = lambda score, done: episode_score(score, done & keep)  # type: ignore[method-assign]
+        task._episode_score = lambda step_score, done: episode_score(step_score, done & keep)  # type: ignore[method-assign]
         try:
             out = task.step(actions)
         finally:
@@ -317,7 +318,7 @@ def _torchrl_gym_env_num_envs() -> int:
     misreads (the terminal observation comes out as zeros, the reset step as a transition), so
     roska refuses it with a pointer to the batched routes.
     """
-    frame = sys._getframe(1)
+    frame: FrameType | None = sys._getframe(1)
     while frame is not None:
         if frame.f_code.co_name == "_build_env" and str(
             frame.f_globals.get("__name__", "")
@@ -332,7 +333,7 @@ class SingleTaskEnv(gymnasium.Env):
     """One copy of a task, for rendering and Gymnasium tooling.
 
     Args:
-        task_cls: the :class:`BatchedTask` subclass.
+        task_cls: the :class:`BatchedTask` subclass, or a factory ``(num_envs=..., **kwargs)``.
         render_mode: ``None`` or ``"rgb_array"``.
         width, height: render size in pixels.
         reward: ``"human"`` or ``"task_score"``.
@@ -346,7 +347,7 @@ class SingleTaskEnv(gymnasium.Env):
 
     def __init__(
         self,
-        task_cls: type[BatchedTask],
+        task_cls: Callable[..., BatchedTask],
         render_mode: str | None = None,
         width: int = 480,
         height: int = 360,

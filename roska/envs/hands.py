@@ -840,7 +840,9 @@ class ShadowHandUpsideDownTask(ShadowHandTask):
     def _sample_object_rot(self, u: np.ndarray) -> np.ndarray:
         # the settled orientation turned by one of the cube's 24 symmetries (in its own frame)
         k = min(int((u[0] + 1.0) * 12.0), 23)
-        return _np_quat_mul_xyzw(self._object_start_rot.numpy(), self._symmetries[k])
+        settled = self._object_start_rot
+        assert settled is not None  # set by _init_start_state
+        return _np_quat_mul_xyzw(settled.numpy(), self._symmetries[k])
 
 
 # -- Allegro hand --------------------------------------------------------------------------------

@@ -211,6 +211,9 @@ class LocomotionTask(BatchedTask):
     fields: ClassVar[tuple[Field, ...]] = LOCOMOTION_FIELDS
     #: the humanoid's observation includes the joint torques
     include_dof_force_obs: ClassVar[bool] = False
+    #: ``[N]`` float64, ``-distance to the target / dt`` this step and the previous one
+    potentials: torch.Tensor
+    prev_potentials: torch.Tensor
 
     def __init__(
         self,

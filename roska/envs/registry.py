@@ -27,6 +27,7 @@ import gymnasium
 
 from roska.envs.base import BatchedTask
 from roska.envs.franka import FrankaCabinetTask
+from roska.envs.gym_api import BatchedVectorEnv, SingleTaskEnv
 from roska.envs.hands import AllegroHandTask, ShadowHandTask, ShadowHandUpsideDownTask
 from roska.envs.locomotion import AntTask, HumanoidTask
 
@@ -172,15 +173,11 @@ def make_task(name: str, num_envs: int = 64, **kwargs: Any) -> BatchedTask:
 
 def make_single(task: str, **kwargs: Any) -> gymnasium.Env:
     """Gymnasium ``entry_point``: one copy of ``task`` (renders with ``render_mode="rgb_array"``)."""
-    from roska.envs.gym_api import SingleTaskEnv
-
     return SingleTaskEnv(task_class(task), **kwargs)
 
 
 def make_vector(task: str, num_envs: int, **kwargs: Any) -> gymnasium.vector.VectorEnv:
     """Gymnasium ``vector_entry_point``: ``num_envs`` natively batched copies of ``task``."""
-    from roska.envs.gym_api import BatchedVectorEnv
-
     return BatchedVectorEnv(task_class(task), num_envs=num_envs, **kwargs)
 
 

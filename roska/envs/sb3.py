@@ -55,7 +55,7 @@ class BatchedVecEnv(VecEnv):
         self.reward = _check_reward(reward)
         obs_space, act_space = _spaces(task)
         super().__init__(task.num_envs, obs_space, act_space)
-        self.metadata = {"render_modes": []}
+        self.metadata: dict[str, Any] = {"render_modes": []}
         self._actions: torch.Tensor | None = None
         #: the per-copy seeds applied by the last seeded ``reset`` (``None``: the task's own)
         self.seed_used: list[int] | None = None
@@ -92,8 +92,8 @@ class BatchedVecEnv(VecEnv):
             infos.append(info)
         ids = np.flatnonzero(dones)
         if ids.size:
-            for i in ids:
-                infos[i]["terminal_observation"] = obs[i].copy()
+            for j in ids:
+                infos[j]["terminal_observation"] = obs[j].copy()
             obs = self.task.reset(ids).numpy().copy()
         return obs, reward.numpy().astype(np.float32), dones.copy(), infos
 
