@@ -8,6 +8,8 @@ import os
 import resource
 import signal
 
+import torch
+
 _PR_SET_PDEATHSIG = 1
 
 
@@ -81,7 +83,5 @@ def fix_torch_threads(n: int) -> None:
     """
     if n <= 0:
         return
-    import torch
-
     if torch.get_num_threads() != n:
         torch.set_num_threads(n)

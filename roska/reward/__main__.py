@@ -20,6 +20,17 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+from roska.envs import task_card, task_class, task_names
+from roska.reward.checks import decode_source
+from roska.reward.compile import DryRunReport, TermStats
+from roska.reward.errors import RewardError
+from roska.reward.pipeline import (
+    RewardTask,
+    reward_from_reply,
+    reward_from_source,
+    sample_reward_state,
+)
+
 _FENCE = re.compile(r"^[ \t]*(```|~~~)", re.M)
 
 
@@ -33,10 +44,7 @@ def is_reply(text: str, filename: str = "") -> bool:
     return _FENCE.search(text) is not None
 
 
-def _table(report: object) -> str:
-    from roska.reward.compile import DryRunReport, TermStats
-
-    assert isinstance(report, DryRunReport)
+def _table(report: DryRunReport) -> str:
     rows: list[tuple[str, TermStats]] = [*report.terms.items(), ("(total)", report.total)]
     width = max(len("term"), *(len(k) for k, _ in rows))
     out = [f"{'term':<{width}}  {'mean':>11}  {'min':>11}  {'max':>11}"]
@@ -90,7 +98,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _rejected(err: Exception) -> int:
+def _rejected(err: RewardError) -> int:
     """Print a rejection (its class, step and feedback) to stderr; the exit status 1."""
     print(f"rejected ({type(err).__name__}, at the {err.stage} step):", file=sys.stderr)
     print(err.feedback, file=sys.stderr)
@@ -98,10 +106,7 @@ def _rejected(err: Exception) -> int:
 
 
 def check(args: argparse.Namespace) -> int:
-    from roska.reward.checks import decode_source
-    from roska.reward.errors import RewardError
-    from roska.reward.pipeline import reward_from_reply, reward_from_source, sample_reward_state
-
+    """``check``: the whole pipeline on ``args.file``; the exit status (0, 1 or 2)."""
     if args.file == "-":
         data, filename = sys.stdin.buffer.read(), ""
     else:
@@ -117,8 +122,6 @@ def check(args: argparse.Namespace) -> int:
     if args.num_envs < 1 or args.steps < 0 or args.timeout <= 0:
         print("error: --num-envs must be >= 1, --steps >= 0 and --timeout > 0", file=sys.stderr)
         return 2
-    from roska.envs import task_card, task_class, task_names
-
     try:
         task_class(args.task, args.module)
     except KeyError:
@@ -156,9 +159,10 @@ def check(args: argparse.Namespace) -> int:
             name += "_checked"  # never overwrite the file being checked
         try:
             build = reward_from_reply if kind == "reply" else reward_from_source
+            task: RewardTask = task_card(args.task, kwargs) if kwargs else args.task
             reward = build(
                 text,
-                task_card(args.task, kwargs) if kwargs else args.task,
+                task,
                 workdir,
                 name,
                 state=state,

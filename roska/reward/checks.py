@@ -1075,10 +1075,11 @@ def _annotation_path(node: ast.AST | None, aliases: Mapping[str, str]) -> str | 
     if node is None:
         return None
     if isinstance(node, ast.Constant) and isinstance(node.value, str):
+        text = node.value
         try:
-            node = ast.parse(node.value, mode="eval").body
+            node = ast.parse(text, mode="eval").body
         except SyntaxError:
-            return node.value
+            return text
     d = _dotted(node)
     if d is None:
         return ast.unparse(node)

@@ -104,6 +104,16 @@ def script_function(fn: Callable[..., Any], resolve: Callable[[str], Any]) -> Ca
     return torch.jit.script(fn, _rcb=resolve)
 
 
+def save_function(fn: Callable[..., Any], path: str | os.PathLike[str]) -> None:
+    """Save a function compiled by :func:`script_function` to ``path`` (the backend's format)."""
+    torch.jit.save(fn, str(path))
+
+
+def load_function(path: str | os.PathLike[str]) -> Callable[..., Any]:
+    """The compiled function :func:`save_function` saved at ``path``."""
+    return torch.jit.load(str(path))
+
+
 # -- compiled reward ------------------------------------------------------------------------------
 @dataclasses.dataclass(frozen=True)
 class TermStats:
@@ -294,7 +304,7 @@ def _source_range(node: Any) -> str:
 
 def _check_global_reads(tree: ast.Module) -> None:
     """TorchScript cannot read module-level variables: say so before it does, more clearly."""
-    constants: dict[str, ast.stmt] = {}
+    constants: dict[str, ast.Assign | ast.AnnAssign] = {}
     for stmt in tree.body:
         if isinstance(stmt, ast.Assign | ast.AnnAssign):
             targets = stmt.targets if isinstance(stmt, ast.Assign) else [stmt.target]
@@ -521,17 +531,17 @@ def evaluate_reward(
     try:
         out = _call(reward, work, f"a batch of {num_envs} env states")
     finally:
-        changed = guard.changed()
+        globals_changed = guard.changed()
     elapsed = time.perf_counter() - t0
-    if changed:
+    if globals_changed:
         raise DryRunError(
-            f"The reward changed torch's global state ({changed}): a reward must not change "
-            "global state."
+            f"The reward changed torch's global state ({globals_changed}): a reward must not "
+            "change global state."
         )
     total, terms = _checked_output(out, num_envs)
-    bad = [_non_finite("the total reward", total)]
-    bad += [_non_finite(f"the term '{k}'", v) for k, v in terms.items()]
-    bad = [b for b in bad if b]
+    found = [_non_finite("the total reward", total)]
+    found += [_non_finite(f"the term '{k}'", v) for k, v in terms.items()]
+    bad = [b for b in found if b]
     if bad:
         raise NonFiniteError(
             "The reward is not finite on a batch of real env states: "
@@ -539,12 +549,12 @@ def evaluate_reward(
             + ". Guard divisions, logarithms and square roots (e.g. clamp the argument, add a "
             "small epsilon)."
         )
-    changed = [
+    modified = [
         k for k in getattr(reward, "arg_names", state.keys()) if not _same(work[k], state[k])
     ]
-    if changed:
+    if modified:
         raise DryRunError(
-            f"The reward modified its input(s) {', '.join(repr(c) for c in changed)} in place; "
+            f"The reward modified its input(s) {', '.join(repr(c) for c in modified)} in place; "
             "a reward must not write to the environment's state: use out-of-place operations "
             "(x = x * 2, not x *= 2 or x[:, 0] = ...; clone() before writing)."
         )

@@ -224,10 +224,10 @@ def extract_code(reply: str, function_name: str = "compute_reward") -> str:
     blocks = code_blocks(reply)
     python = [b for b in blocks if b.is_python and b.text.strip()]
     if not python:
-        others = sorted({b.lang for b in blocks if not b.is_python})
+        tags = sorted({b.lang for b in blocks if not b.is_python})
         hint = (
-            f" (found blocks tagged {', '.join(repr(o) for o in others)}, which are not Python)"
-            if others
+            f" (found blocks tagged {', '.join(repr(t) for t in tags)}, which are not Python)"
+            if tags
             else ""
         )
         if re.search(r"^\s*def\s+\w+\s*\(", reply, re.M) and not blocks:

@@ -18,25 +18,33 @@ import dataclasses
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import torch
 
+from roska.envs.base import BatchedTask, FieldSpec
+from roska.envs.card import TaskCard
+from roska.envs.registry import make_task
 from roska.records import DryRunRecord, RewardCheck, sha256_file
 from roska.reward.checks import read_source
-from roska.reward.compile import CompiledReward, check_name, compile_reward, dry_run
+from roska.reward.compile import (
+    CompiledReward,
+    check_name,
+    compile_reward,
+    dry_run,
+    load_function,
+    save_function,
+)
 from roska.reward.errors import RewardError
 from roska.reward.extract import extract_code
 
-if TYPE_CHECKING:
-    from roska.envs.base import BatchedTask, FieldSpec
+#: what a reward is checked against: a task, its card (a run's task with its kwargs) or its name
+RewardTask = BatchedTask | TaskCard | str
 
 
 def _fresh_task(
     task: BatchedTask | str, num_envs: int, seed: int, kwargs: Mapping[str, Any] | None = None
 ) -> BatchedTask:
-    from roska.envs import make_task
-
     kwargs = dict(kwargs or {})
     if isinstance(task, str):
         return make_task(task, num_envs=num_envs, seed=seed, nthread=1, **kwargs)
@@ -96,8 +104,9 @@ def _rollout_state(env: BatchedTask, steps: int, seed: int) -> dict[str, Any]:
 
 
 def _spec_and_state(
-    task: BatchedTask | str, state: Mapping[str, Any] | None, num_envs: int
-) -> tuple[dict[str, Any], Mapping[str, Any], int]:
+    task: RewardTask, state: Mapping[str, Any] | None, num_envs: int
+) -> tuple[Mapping[str, FieldSpec], Mapping[str, Any], int]:
+    spec: Mapping[str, FieldSpec]
     if isinstance(task, str):
         env = _fresh_task(task, num_envs if state is None else 1, 0)
         try:
@@ -109,8 +118,6 @@ def _spec_and_state(
     else:
         spec = task.reward_state_spec
         if state is None:
-            from roska.envs.card import TaskCard
-
             if isinstance(task, TaskCard):
                 state = sample_reward_state(task.name, num_envs=num_envs, kwargs=task.kwargs)
             else:
@@ -118,7 +125,7 @@ def _spec_and_state(
     return spec, state, _batch_size(state, spec)
 
 
-def _batch_size(state: Mapping[str, Any], spec: Mapping[str, Any]) -> int:
+def _batch_size(state: Mapping[str, Any], spec: Mapping[str, FieldSpec]) -> int:
     for k, s in spec.items():
         if s.kind == "tensor" and s.batched and isinstance(state.get(k), torch.Tensor):
             return int(state[k].shape[0])
@@ -127,7 +134,7 @@ def _batch_size(state: Mapping[str, Any], spec: Mapping[str, Any]) -> int:
 
 def reward_from_source(
     source: str,
-    task: BatchedTask | str,
+    task: RewardTask,
     workdir: str | os.PathLike[str],
     name: str,
     *,
@@ -140,8 +147,8 @@ def reward_from_source(
 
     Args:
         source: the reward's Python source.
-        task: the task (or its name) the reward is for: its ``reward_state_spec`` gives the
-            valid inputs.
+        task: the task the reward is for (a task, its :class:`~roska.envs.card.TaskCard` or its
+            name): its ``reward_state_spec`` gives the valid inputs.
         workdir: the run directory (``<name>.py`` goes there).
         name: the candidate's name.
         state: the batch to dry-run on; sampled with :func:`sample_reward_state` when ``None``
@@ -171,7 +178,7 @@ def reward_from_source(
 
 def reward_from_reply(
     reply: str,
-    task: BatchedTask | str,
+    task: RewardTask,
     workdir: str | os.PathLike[str],
     name: str,
     *,
@@ -207,7 +214,7 @@ def reward_from_reply(
 
 def reward_from_file(
     path: str | os.PathLike[str],
-    task: BatchedTask | str,
+    task: RewardTask,
     workdir: str | os.PathLike[str],
     name: str | None = None,
     *,
@@ -256,7 +263,7 @@ def record_check(reward: CompiledReward, check_path: str | os.PathLike[str]) -> 
         raise ValueError(f"reward {reward.name!r} has not passed its dry run")
     check_path = Path(check_path)
     script = check_path.with_name(f"{reward.name}.ts")
-    reward.fn.save(str(script))
+    save_function(reward.fn, script)
     report = dataclasses.asdict(reward.report)
     rec = RewardCheck(
         name=reward.name,
@@ -299,7 +306,7 @@ def load_checked_reward(
     unknown = [a for a in rec.arg_names if a not in spec]
     if unknown:
         raise RewardError(f"reward {rec.name!r} takes {unknown}, which the task's state lacks")
-    fn = torch.jit.load(rec.script_path)
+    fn = load_function(rec.script_path)
     return CompiledReward(
         rec.name,
         rec.function_name,
@@ -313,6 +320,7 @@ def load_checked_reward(
 
 
 __all__ = [
+    "RewardTask",
     "load_checked_reward",
     "record_check",
     "reward_from_file",
