@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import logging
 import os
-import statistics
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -18,7 +17,7 @@ from typing import Any, Protocol
 
 from roska.config import ConfigError
 from roska.evolution.jobs import JobResult, TrainJob, result_path, run_job
-from roska.evolution.workers import Runner, WorkerLimits, WorkerPoolExecutor
+from roska.evolution.workers import EPOCH_TIMES_KEPT, Runner, WorkerLimits, WorkerPoolExecutor
 from roska.procs import fix_torch_threads
 
 log = logging.getLogger(__name__)
@@ -69,18 +68,25 @@ class _Beats:
 
     def __init__(self) -> None:
         self.last: dict[str, float] = {}
-        self.epoch_s: deque[float] = deque(maxlen=256)
+        self.epoch_s: deque[float] = deque(maxlen=EPOCH_TIMES_KEPT)
 
     def beat(self, key: str, epoch_s: float) -> None:
         self.last[key] = time.monotonic()
         if epoch_s > 0:
             self.epoch_s.append(epoch_s)
 
-    def poll(self, keys: list[str]) -> tuple[dict[str, float], float]:
-        """Seconds since each started job's last beat, and the median epoch time so far."""
+    def poll(self, keys: list[str]) -> tuple[dict[str, float], list[float]]:
+        """Seconds since each started job's last beat, and the epoch times seen so far.
+
+        Args:
+            keys: the jobs asked about (those not started yet are left out).
+
+        Returns:
+            ``({key: idle seconds}, epoch times)``, for :meth:`WorkerLimits.stalled`.
+        """
         now = time.monotonic()
         idle = {k: now - self.last[k] for k in keys if k in self.last}
-        return idle, statistics.median(self.epoch_s) if self.epoch_s else 0.0
+        return idle, list(self.epoch_s)
 
     def forget(self, key: str) -> None:
         self.last.pop(key, None)
@@ -153,8 +159,9 @@ class RayExecutor:
                         "monitor stops a job that exhausts its node)", self.limits.memory_gb)
         self.threads = threads
         self.run = run
-        self._remote = ray.remote(max_retries=0)(_ray_job)
-        self._beats = ray.remote(_Beats).options(num_cpus=0).remote()
+        # Ray's handles: their .remote() methods are made at run time, beyond a type checker
+        self._remote: Any = ray.remote(max_retries=0)(_ray_job)
+        self._beats: Any = ray.remote(_Beats).options(num_cpus=0).remote()
 
     def _cpus(self, job: TrainJob) -> float:
         if self.cpus_per_job > 0:
@@ -193,19 +200,16 @@ class RayExecutor:
     def _stop_stalled(self, pending: dict[Any, int], jobs: Sequence[TrainJob],
                       stalled: dict[Any, str]) -> None:
         try:
-            idle, median = self._ray.get(
+            idle, epoch_s = self._ray.get(
                 self._beats.poll.remote([jobs[i].key for i in pending.values()]), timeout=30)
         except self._ray.exceptions.RayError:  # the heartbeat actor is gone: no stall check
             return
-        limit = max(self.limits.stall_timeout_s, self.limits.stall_factor * median)
         for ref, i in pending.items():
-            s = idle.get(jobs[i].key, 0.0)
-            if ref not in stalled and s > limit:
-                stalled[ref] = (
-                    f"stopped: no epoch finished in {s:.0f} s (limit {limit:.0f} s: "
-                    "executor.stall_timeout_s, or executor.stall_factor x the median epoch "
-                    "time); a reward or training that hangs"
-                )
+            if ref in stalled:
+                continue
+            cause = self.limits.stalled(idle.get(jobs[i].key, 0.0), epoch_s)
+            if cause is not None:
+                stalled[ref] = cause
                 self._ray.cancel(ref, force=True)
 
     def _result(self, ref: Any, job: TrainJob, stalled: str | None) -> JobResult:

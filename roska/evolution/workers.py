@@ -29,7 +29,7 @@ import statistics
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
@@ -47,6 +47,8 @@ Runner = Callable[[TrainJob, Callable[[float], None]], JobResult]
 
 #: share of the machine's memory the workers may use together, when executor.memory_gb is 0
 MEMORY_SHARE = 0.8
+#: how many of the latest epoch times the stall rule's median is taken over
+EPOCH_TIMES_KEPT = 256
 #: markers of an allocation that failed (Python, torch's CPU allocator, C++)
 _ALLOC_FAILED = ("MemoryError", "can't allocate memory", "not enough memory", "bad_alloc")
 
@@ -66,8 +68,50 @@ class WorkerLimits:
     stall_timeout_s: float = 120.0
     stall_factor: float = 20.0
 
+    def stall_limit(self, epoch_s: Collection[float]) -> float:
+        """How long a job may go without finishing an epoch.
+
+        Args:
+            epoch_s: the epoch times seen so far (any job's; the latest
+                :data:`EPOCH_TIMES_KEPT`).
+
+        Returns:
+            ``stall_timeout_s``, or ``stall_factor`` x the median of ``epoch_s`` when that is
+            longer (none seen: ``stall_timeout_s``).
+        """
+        median = statistics.median(epoch_s) if epoch_s else 0.0
+        return max(self.stall_timeout_s, self.stall_factor * median)
+
+    def stalled(self, idle_s: float, epoch_s: Collection[float]) -> str | None:
+        """The stall rule, for every executor that watches heartbeats.
+
+        Args:
+            idle_s: seconds since the job last finished an epoch (or started).
+            epoch_s: the epoch times seen so far (see :meth:`stall_limit`).
+
+        Returns:
+            The job's failure reason when ``idle_s`` is over :meth:`stall_limit`, else
+            ``None``.
+        """
+        limit = self.stall_limit(epoch_s)
+        if idle_s <= limit:
+            return None
+        return (
+            f"stopped: no epoch finished in {idle_s:.0f} s (limit {limit:.0f} s: "
+            "executor.stall_timeout_s, or executor.stall_factor x the median epoch time); "
+            "a reward or training that hangs"
+        )
+
     def memory_bytes(self, workers: int) -> int:
-        """The ceiling per worker in bytes (0: none known)."""
+        """The ceiling per worker in bytes (0: none known).
+
+        Args:
+            workers: how many workers share the machine's memory.
+
+        Returns:
+            ``memory_gb`` in bytes, else :data:`MEMORY_SHARE` of the machine's memory split
+            between ``workers``.
+        """
         if self.memory_gb > 0:
             return int(self.memory_gb * 2**30)
         total = machine_memory_bytes()
@@ -189,15 +233,11 @@ class WorkerPoolExecutor:
         self.run = run
         self._ctx = mp.get_context("spawn")
         self._pool: list[_Worker] = []
-        self._epoch_s: deque[float] = deque(maxlen=256)
+        self._epoch_s: deque[float] = deque(maxlen=EPOCH_TIMES_KEPT)
         self.replaced = 0
 
     def _spawn(self) -> _Worker:
         return _Worker(self._ctx, self.limits.memory_bytes(self.workers), self.threads, self.run)
-
-    def _stall_limit(self) -> float:
-        med = statistics.median(self._epoch_s) if self._epoch_s else 0.0
-        return max(self.limits.stall_timeout_s, self.limits.stall_factor * med)
 
     def map(self, jobs: Sequence[TrainJob]) -> list[JobResult]:
         """Run ``jobs`` on the workers; results in job order (a dead worker's job: failed)."""
@@ -226,13 +266,7 @@ class WorkerPoolExecutor:
                 else:
                     self._watch(w)
                     idle = max(0.0, time.monotonic() - w.last_beat)
-                    limit = self._stall_limit()
-                    if idle > limit:
-                        cause = (
-                            f"stopped: no epoch finished in {idle:.0f} s (limit {limit:.0f} s: "
-                            "executor.stall_timeout_s, or executor.stall_factor x the median "
-                            "epoch time); a reward or training that hangs"
-                        )
+                    cause = self.limits.stalled(idle, self._epoch_s)
                 if cause is not None:
                     index, job = w.job
                     results[index] = self._dead_job(job, cause)
