@@ -754,7 +754,7 @@ def check_config_keys(cfg: Any) -> None:
         for key in node.keys() if isinstance(node, DictConfig) else ():
             if key not in fields:
                 raise ConfigError(
-                    f"unknown key '{prefix}{key}'{_closest(str(key), fields)}; the keys of "
+                    f"unknown key '{prefix}{key!s}'{_closest(str(key), fields)}; the keys of "
                     f"{prefix.rstrip('.') or 'the config'} are " + ", ".join(sorted(fields))
                 )
             sub = fields[key]

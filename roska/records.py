@@ -47,6 +47,7 @@ from roska.metrics import mts
 SCHEMA_VERSION = 2
 
 R = TypeVar("R", bound="Record")
+F = TypeVar("F", bound="FileRecord")
 
 
 class RecordError(ValueError):
@@ -132,9 +133,14 @@ def _from_value(tp: Any, value: Any, where: str) -> Any:
     return value
 
 
-@functools.cache
 def _hints(cls: type) -> dict[str, Any]:
-    # resolved once per record class: a run's records are read by the thousand (trials, epochs)
+    """The resolved type hints of a record class (once per class: a run's records are read by
+    the thousand, trials and epochs)."""
+    return _cached_hints(cls)
+
+
+@functools.cache
+def _cached_hints(cls: type) -> dict[str, Any]:
     return typing.get_type_hints(cls)
 
 
@@ -145,8 +151,12 @@ def _type_has_paths(tp: Any) -> bool:
     return any(_type_has_paths(a) for a in typing.get_args(tp))
 
 
-@functools.cache
 def _has_paths(cls: type) -> bool:
+    return _cached_has_paths(cls)
+
+
+@functools.cache
+def _cached_has_paths(cls: type) -> bool:
     hints = _hints(cls)
     return any(f.metadata.get("path") or _type_has_paths(hints[f.name])
                for f in dataclasses.fields(cls))
@@ -255,7 +265,7 @@ class FileRecord(Record):
         return Path(path)
 
     @classmethod
-    def load(cls: type[R], path: str | os.PathLike[str]) -> R:
+    def load(cls: type[F], path: str | os.PathLike[str]) -> F:
         """Read a record file; another schema version is a clear :class:`RecordError`.
 
         A damaged file is a :class:`CorruptRecord` naming it and what to do. Relative paths

@@ -160,17 +160,19 @@ def _container(cfg: Any) -> Any:
 
 def load_saved_config(run_dir: Path) -> DictConfig:
     """The run's ``config.yaml`` over the schema's defaults (keys added since are defaults)."""
-    saved = run_dir / "config.yaml"
+    saved = RunLayout(run_dir).config_file
     if not saved.exists():
         raise ConfigError(f"resume: {saved} not found (not a roska run directory?)")
     try:
-        return OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.load(saved))
+        merged = OmegaConf.merge(OmegaConf.structured(Config), OmegaConf.load(saved))
     except Exception as err:  # YAML errors, keys the schema no longer has
         first = str(err).splitlines()[0] if str(err) else type(err).__name__
         raise ConfigError(
             f"{saved}: unreadable as a roska config ({type(err).__name__}: {first}); restore it "
             "from .hydra/config.yaml in the same directory, or start a new run"
         ) from None
+    assert isinstance(merged, DictConfig)  # a YAML mapping over the schema
+    return merged
 
 
 def config_diff(old: Any, new: Any, ignore: Sequence[str] = IGNORED_KEYS) -> list[str]:
@@ -207,7 +209,7 @@ def holds_run_of(run_dir: Path, cfg: Config) -> bool:
     """
     if not run_dir.exists() or _fresh(run_dir):
         return False
-    if not (run_dir / "config.yaml").exists():
+    if not RunLayout(run_dir).config_file.exists():
         raise RunDirError(
             f"{run_dir} is not empty and holds no roska run (no config.yaml); a new run starts "
             "in an empty directory: choose another hydra.run.dir"

@@ -99,7 +99,7 @@ def job_seed(seed: int, key: str) -> int:
 
 
 class LazyDesigner:
-    """A designer built on its first request.
+    """A designer built on its first request (a :class:`~roska.llm.base.RewardDesigner`).
 
     A resumed run replays its stored replies and never asks for them again: it needs the
     designer (and its API key) only when it must ask for a new reply.
@@ -108,6 +108,11 @@ class LazyDesigner:
     def __init__(self, make: Callable[[], RewardDesigner]) -> None:
         self._make = make
         self._inner: RewardDesigner | None = None
+
+    @property
+    def model(self) -> str:
+        """The model of the designer (building it)."""
+        return self.inner.model
 
     @property
     def inner(self) -> RewardDesigner:
@@ -452,7 +457,9 @@ class CoEvolution:
         """The resolved config as the run's hyper-parameters (once per process)."""
         if self.logger is None:
             return
-        log_hparams(self.logger, OmegaConf.to_container(OmegaConf.structured(self.cfg)))
+        params = OmegaConf.to_container(OmegaConf.structured(self.cfg))
+        assert isinstance(params, dict)
+        log_hparams(self.logger, {str(k): v for k, v in params.items()})
 
     def _log_alphas(self, epochs_before: int, trained: list[CandidateRecord]) -> None:
         """``run/alpha``: each evolved candidate's chosen alpha, at the epochs after its job."""

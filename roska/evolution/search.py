@@ -517,6 +517,7 @@ class SCBO:
                 raw_samples=self.raw_samples,
             )
             alpha = float(cand.reshape(-1)[0].clamp(0.0, 1.0))
+            assert value is not None  # optimize_acqf returns the acquisition value
             if (evaluated - alpha).abs().min() >= MIN_DISTANCE:
                 return alpha, "acquisition", float(value.reshape(-1)[0])
             # The optimum is (numerically) an evaluated alpha: take the best unevaluated grid point.

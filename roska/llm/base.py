@@ -165,7 +165,8 @@ class RewardDesigner(Protocol):
         model: the model name recorded in the replies.
     """
 
-    model: str
+    @property
+    def model(self) -> str: ...
 
     def generate(self, request: DesignRequest) -> list[Reply]:
         """Sample ``request.n`` replies.
