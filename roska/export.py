@@ -75,7 +75,7 @@ class ExportedPolicy(nn.Module):
 
 def exported_module(policy: LoadedPolicy) -> ExportedPolicy:
     """The :class:`ExportedPolicy` of a loaded policy."""
-    net = policy.actor.module[0].module  # _GaussianPolicyNet: .mlp is obs -> mean
+    net = policy.actor.net  # GaussianPolicyNet: .mlp is obs -> mean
     norm = policy.obs_norm
     if norm is None:
         return ExportedPolicy(net.mlp, None, None)

@@ -175,7 +175,8 @@ def play(
             recorder = VideoRecorder(task, video, rate, width, height)
         progress = _Progress(rounds, "recording" if recorder else "playing", then=recorder)
         try:
-            ev = evaluate_policy(policy.state, task, policy.ppo, episodes, seed, on_step=progress)
+            ev = evaluate_policy(policy.state, task, policy.ppo, episodes, seed, on_step=progress,
+                                 obs_norm=policy.obs_norm_settings)
         finally:
             progress.close()
     finally:

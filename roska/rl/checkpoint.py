@@ -33,11 +33,12 @@ from pathlib import Path
 from typing import Any
 
 import torch
-from torchrl.modules import ProbabilisticActor
+from omegaconf import DictConfig, OmegaConf
 
 from roska.config import PPOConfig
 from roska.envs.base import BatchedTask
-from roska.rl.trainer import build_actor_critic
+from roska.envs.registry import import_task_module, make_task
+from roska.rl.actor_critic import DeterministicPolicy, GaussianActor
 from roska.rl.transforms import RunningObsNorm
 
 #: version of the policy-file layout
@@ -106,9 +107,9 @@ class LoadedPolicy:
         path: the file it was read from.
         meta: its description (:func:`policy_meta`).
         state: ``actor``, ``critic``, ``obs_norm``, ``value_norm`` (a state
-            :class:`~roska.rl.evaluate.DeterministicPolicy` and
-            :func:`~roska.rl.evaluate.evaluate_policy` take).
-        actor: the Gaussian actor with its weights (``actor.module[0].module`` is the network
+            :class:`~roska.rl.actor_critic.DeterministicPolicy` and
+            :func:`~roska.rl.evaluate.evaluate_policy` take, with :attr:`obs_norm_settings`).
+        actor: the Gaussian actor with its weights (``actor.net`` is the network
             ``obs -> (mean, std)``).
         obs_norm: the observation normaliser with its statistics (``None``: trained without).
         ppo: the PPO config it was trained with.
@@ -117,7 +118,7 @@ class LoadedPolicy:
     path: Path
     meta: dict[str, Any]
     state: dict[str, Any]
-    actor: ProbabilisticActor
+    actor: GaussianActor
     obs_norm: RunningObsNorm | None
     ppo: PPOConfig
 
@@ -137,10 +138,15 @@ class LoadedPolicy:
     def action_dim(self) -> int:
         return int(self.meta["action_dim"])
 
+    @property
+    def obs_norm_settings(self) -> dict[str, float] | None:
+        """The observation normaliser's settings (``clip``, ``eps``) the file records, for
+        :func:`~roska.rl.actor_critic.policy_from_state` (``None``: the defaults)."""
+        opts = self.meta.get("obs_norm")
+        return dict(opts) if opts else None
+
     def make_task(self, num_envs: int, **overrides: Any) -> BatchedTask:
         """The policy's task with ``num_envs`` copies (its kwargs, updated by ``overrides``)."""
-        from roska.envs.registry import make_task
-
         task = make_task(self.task_name, num_envs=num_envs, **{**self.task_kwargs, **overrides})
         if (task.observation_dim, task.action_dim) != (self.observation_dim, self.action_dim):
             task.close()
@@ -151,11 +157,12 @@ class LoadedPolicy:
             )
         return task
 
-    def deterministic(self) -> Any:
-        """Its :class:`~roska.rl.evaluate.DeterministicPolicy` (``obs [N, O] -> action [N, A]``)."""
-        from roska.rl.evaluate import DeterministicPolicy
-
-        return DeterministicPolicy(self.state, self.observation_dim, self.action_dim, self.ppo)
+    def deterministic(self) -> DeterministicPolicy:
+        """Its :class:`~roska.rl.actor_critic.DeterministicPolicy` (``obs [N, O] -> action
+        [N, A]``), rebuilt from :attr:`state` with the file's observation-normaliser settings."""
+        return DeterministicPolicy(
+            self.state, self.observation_dim, self.action_dim, self.ppo, self.obs_norm_settings
+        )
 
 
 def _ppo_from(d: Mapping[str, Any]) -> PPOConfig:
@@ -191,12 +198,10 @@ def _import_task_module_of(path: Path) -> None:
     run = _run_dir_of(path)
     if run is None:
         return
-    from omegaconf import OmegaConf
-
-    from roska.envs.registry import import_task_module
-
     try:
-        module = str((OmegaConf.load(run / "config.yaml").get("task") or {}).get("module") or "")
+        cfg = OmegaConf.load(run / "config.yaml")
+        task = cfg.get("task") if isinstance(cfg, DictConfig) else None
+        module = str((task.get("module") if isinstance(task, DictConfig) else None) or "")
     except Exception:  # an unreadable config is meta_from_run's to report
         return
     try:
@@ -211,15 +216,14 @@ def _import_task_module_of(path: Path) -> None:
 def meta_from_run(run_dir: str | os.PathLike) -> dict[str, Any]:
     """:func:`policy_meta` of a run's policies, from its ``config.yaml`` (task, kwargs, PPO);
     the sizes from a one-copy instance of the task."""
-    from omegaconf import OmegaConf
-
-    from roska.envs.registry import make_task
-
     cfg_path = Path(run_dir) / "config.yaml"
     try:
         cfg = OmegaConf.to_container(OmegaConf.load(cfg_path), resolve=True)
+        if not isinstance(cfg, dict):
+            raise TypeError(f"a mapping expected, got {type(cfg).__name__}")
         task_cfg, ppo = cfg["task"], _ppo_from(cfg.get("ppo") or {})
-        name, kwargs = task_cfg["name"], dict(task_cfg.get("kwargs") or {})
+        name, kwargs = str(task_cfg["name"]), dict(task_cfg.get("kwargs") or {})
+        description = str(task_cfg.get("description", ""))
     except Exception as err:
         raise PolicyLoadError(
             f"{cfg_path}: not a roska run's config (task.name, task.kwargs, ppo): {err}"
@@ -229,7 +233,7 @@ def meta_from_run(run_dir: str | os.PathLike) -> dict[str, Any]:
         dims = task.observation_dim, task.action_dim
     finally:
         task.close()
-    return policy_meta(name, kwargs, ppo, *dims, description=task_cfg.get("description", ""))
+    return policy_meta(name, kwargs, ppo, *dims, description=description)
 
 
 def load_policy(path_or_run_dir: str | os.PathLike) -> LoadedPolicy:
@@ -280,17 +284,12 @@ def load_policy(path_or_run_dir: str | os.PathLike) -> LoadedPolicy:
     try:
         ppo = _ppo_from(meta["ppo"])
         obs_dim, act_dim = int(meta["observation_dim"]), int(meta["action_dim"])
-        actor, _ = build_actor_critic(obs_dim, act_dim, ppo)
-        actor.load_state_dict(state["actor"])
-        norm = None
-        if state["obs_norm"]:
-            opts = meta.get("obs_norm") or {}
-            norm = RunningObsNorm(obs_dim, **opts)
-            norm.load_state_dict(state["obs_norm"])
+        policy = DeterministicPolicy(state, obs_dim, act_dim, ppo, meta.get("obs_norm") or None)
     except (KeyError, RuntimeError, TypeError, ValueError) as err:
         raise PolicyLoadError(
             f"{p}: the checkpoint does not fit its description "
             f"({type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''})"
         ) from err
-    actor.eval()
-    return LoadedPolicy(path=p, meta=meta, state=state, actor=actor, obs_norm=norm, ppo=ppo)
+    return LoadedPolicy(
+        path=p, meta=meta, state=state, actor=policy.actor, obs_norm=policy.norm, ppo=ppo
+    )

@@ -22,8 +22,7 @@ import torch
 
 from roska.config import PPOConfig
 from roska.envs.base import BatchedTask
-from roska.rl.trainer import build_actor_critic
-from roska.rl.transforms import RunningObsNorm
+from roska.rl.actor_critic import DeterministicPolicy
 
 #: Offset that keeps evaluation seeds apart from training seeds (which are < 2**31).
 EVAL_SEED_OFFSET = 2**31
@@ -60,34 +59,6 @@ def bootstrap_ci(values: np.ndarray, resamples: int = 2000, seed: int = 0,
     a = (1.0 - level) / 2
     lo, hi = np.quantile(means, [a, 1.0 - a])
     return [float(lo), float(hi)]
-
-
-class DeterministicPolicy:
-    """A checkpoint's actor as ``obs [N, O] -> action [N, A]``: normalise, then the mean.
-
-    Args:
-        state: a trainer state (:meth:`~roska.rl.trainer.PPOTrainer.state_dict`).
-        obs_dim, action_dim: the task's sizes.
-        ppo: the PPO config the checkpoint was trained with (its network shapes).
-    """
-
-    def __init__(self, state: Mapping[str, Any], obs_dim: int, action_dim: int,
-                 ppo: PPOConfig) -> None:
-        actor, _ = build_actor_critic(obs_dim, action_dim, ppo)
-        actor.load_state_dict(state["actor"])
-        # the Gaussian's mean straight from its network: the deterministic action, without the
-        # distribution modules' per-call overhead (equal to torchrl's DETERMINISTIC sample)
-        self.net = actor.module[0].module
-        self.norm = None
-        if state.get("obs_norm"):
-            self.norm = RunningObsNorm(obs_dim)
-            self.norm.load_state_dict(state["obs_norm"])
-
-    @torch.no_grad()
-    def __call__(self, obs: torch.Tensor) -> torch.Tensor:
-        x = self.norm.normalize(obs) if self.norm is not None else obs
-        loc, _ = self.net(x)
-        return loc.clamp(-1.0, 1.0)
 
 
 #: ``on_step(round, live)`` of :func:`evaluate_policy`
@@ -128,6 +99,7 @@ def evaluate_policy(
     seed: int,
     bootstrap: int = 2000,
     on_step: StepHook | None = None,
+    obs_norm: Mapping[str, float] | None = None,
 ) -> Evaluation:
     """Evaluate a checkpoint for ``episodes`` complete episodes with deterministic actions.
 
@@ -145,13 +117,16 @@ def evaluate_policy(
             the episode they are scored on (after the reset all; after a step those that were
             still running before it, so an episode's last state is included), e.g. to render
             them (:mod:`roska.play`).
+        obs_norm: the observation normaliser's settings (a policy file's ``meta["obs_norm"]``;
+            ``None``: the trainer's defaults), as :func:`~roska.rl.actor_critic.policy_from_state`
+            takes them.
 
     Returns:
         The :class:`Evaluation`.
     """
     if episodes < 1:
         raise ValueError(f"eval.episodes must be >= 1, got {episodes}")
-    policy = DeterministicPolicy(state, task.observation_dim, task.action_dim, ppo)
+    policy = DeterministicPolicy(state, task.observation_dim, task.action_dim, ppo, obs_norm)
     scores: list[np.ndarray] = []
     got, r = 0, 0
     while got < episodes:

@@ -6,11 +6,14 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+from roska.config import ConfigError
 
 #: what ``logger=wandb`` needs, named in the error when it is missing
 WANDB_EXTRA = "logger=wandb needs the wandb package: pip install 'roska[wandb]' (or pip install wandb)"
@@ -64,14 +67,10 @@ def make_logger_for(kind: str, run_dir: Path) -> Any:
 
 def wandb_available() -> bool:
     """Whether the ``wandb`` package is installed."""
-    import importlib.util
-
     return importlib.util.find_spec("wandb") is not None
 
 
 def _wandb_logger(run_dir: Path) -> Any:
-    from roska.config import ConfigError
-
     if not wandb_available():
         raise ConfigError(WANDB_EXTRA)
     from torchrl.record.loggers.wandb import WandbLogger

@@ -1,4 +1,4 @@
-"""PPO on a batched task with torchrl: Collector -> GAE -> ClipPPOLoss -> Adam.
+"""PPO on a batched task with torchrl: Collector -> GAE -> the clipped PPO loss -> Adam.
 
 An **epoch** is one collection of ``num_envs x horizon`` frames plus its PPO update (the rl_games
 convention the paper counts its budgets in). The rl_games options of :class:`PPOConfig` (shared
@@ -17,28 +17,27 @@ from typing import Any
 
 import torch
 from tensordict import TensorDict, TensorDictBase
-from tensordict.nn import TensorDictModule, TensorDictModuleBase
 from torch import Tensor, nn
 from torchrl.collectors import Collector
 from torchrl.envs.utils import ExplorationType, set_exploration_type
-from torchrl.modules import IndependentNormal, ProbabilisticActor, ValueOperator
-from torchrl.objectives import ClipPPOLoss
+from torchrl.modules import ValueOperator
 from torchrl.objectives.value import GAE
 
 from roska.config import PPOConfig
 from roska.envs.base import BatchedTask
+from roska.rl.actor_critic import LOG_PROB_KEY, actor_critic_parameters
+from roska.rl.actor_critic import (  # re-exported: callers build the trainer's networks from here
+    build_actor_critic as build_actor_critic,
+)
 from roska.rl.env import make_env, obs_norm_transform, reward_transform
 from roska.rl.transforms import ReturnNormalizer, RewardFailure, RewardFunction, ValueNormalizer
-from roska.rl.update import ActorCriticForward, UpdateBatch, clip_ppo_loss, normal_log_prob
+from roska.rl.update import ActorCriticForward, UpdateBatch, clip_ppo_loss
 from roska.torch_state import torch_threads
 
-ACTIVATIONS: dict[str, type[nn.Module]] = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
-#: The loss terms summed into the update's loss, in this order, when the loss module has them.
+#: The loss terms summed into the update's loss, in this order, when the loss has them.
 LOSS_TERMS = ("loss_objective", "loss_critic", "loss_entropy", "loss_bounds")
-#: The loss module's outputs averaged into :attr:`EpochRecord.losses`.
+#: The loss's outputs averaged into :attr:`EpochRecord.losses`.
 LOGGED = (*LOSS_TERMS, "kl_approx", "value_clip_fraction")
-#: rl_games' soft bound on the action mean (actions are clipped to [-1, 1]).
-SOFT_BOUND = 1.1
 
 
 @dataclasses.dataclass
@@ -106,186 +105,6 @@ class TrainingFailed(RuntimeError):
         self.records = records
 
 
-class _GaussianPolicyNet(nn.Module):
-    """MLP mean and a state-independent log standard deviation."""
-
-    def __init__(self, mlp: nn.Module, action_dim: int, init_log_std: float) -> None:
-        super().__init__()
-        self.mlp = mlp
-        self.log_std = nn.Parameter(torch.full((action_dim,), float(init_log_std)))
-
-    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        loc = self.mlp(obs)
-        return loc, self.log_std.clamp(-5.0, 2.0).exp().expand_as(loc)
-
-
-class _GaussianSampler(nn.Module):
-    """``obs -> (action, log_prob)``: one draw from the policy's Gaussian and its log-density.
-
-    What the collector needs of the actor, without a distribution object or the ``loc`` and
-    ``scale`` entries: the same ``torch.normal(loc, scale)`` draw as
-    ``IndependentNormal(loc, scale).sample()`` (so the same actions under the same seed) and
-    the same log-probability (:func:`roska.rl.update.normal_log_prob`).
-    """
-
-    def __init__(self, net: _GaussianPolicyNet) -> None:
-        super().__init__()
-        self.net = net
-
-    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        loc, scale = self.net(obs)
-        action = torch.normal(loc, scale)
-        return action, normal_log_prob(action, loc, scale)
-
-
-class _Behaviour(TensorDictModuleBase):
-    """The collector's policy: ``observation -> action, <log_prob_key>`` by a
-    :class:`_GaussianSampler`, read and written in place (a ``TensorDictModule`` spends more
-    time on its key handling than the network on a step of 32 copies)."""
-
-    def __init__(self, sampler: _GaussianSampler, log_prob_key: str) -> None:
-        super().__init__()
-        self.sampler = sampler
-        self.in_keys = ["observation"]
-        self.out_keys = ["action", log_prob_key]
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action, log_prob = self.sampler(tensordict.get("observation"))
-        tensordict.set("action", action)
-        tensordict.set(self.out_keys[1], log_prob)
-        return tensordict
-
-
-def _linear(in_dim: int, out_dim: int, gain: float) -> nn.Linear:
-    lin = nn.Linear(in_dim, out_dim)
-    nn.init.orthogonal_(lin.weight, gain)
-    nn.init.zeros_(lin.bias)
-    return lin
-
-
-def _hidden_layers(in_dim: int, hidden: list[int], activation: str) -> list[nn.Module]:
-    if activation not in ACTIVATIONS:
-        raise ValueError(f"activation must be one of {sorted(ACTIVATIONS)}, got {activation!r}")
-    dims = [in_dim, *hidden]
-    layers: list[nn.Module] = []
-    for d, h in zip(dims[:-1], dims[1:], strict=True):
-        layers += [_linear(d, h, math.sqrt(2)), ACTIVATIONS[activation]()]
-    return layers
-
-
-def mlp(in_dim: int, hidden: list[int], out_dim: int, activation: str, out_gain: float) -> nn.Sequential:
-    """Orthogonally initialised MLP ``in_dim -> hidden... -> out_dim``."""
-    layers = _hidden_layers(in_dim, hidden, activation)
-    return nn.Sequential(*layers, _linear(hidden[-1] if hidden else in_dim, out_dim, out_gain))
-
-
-def _bodies(obs_dim: int, action_dim: int, cfg: PPOConfig) -> tuple[nn.Module, nn.Module]:
-    """Networks ``obs [B, obs_dim] -> mean [B, action_dim]`` and ``obs -> value [B, 1]``.
-
-    With ``cfg.shared_trunk`` both are ``Sequential(trunk, head)`` over the same trunk module
-    (rl_games' ``separate: False``); otherwise two MLPs (``actor_hidden``, ``critic_hidden``).
-    """
-    if not cfg.shared_trunk:
-        policy = mlp(obs_dim, list(cfg.actor_hidden), action_dim, cfg.activation, 0.01)
-        value = mlp(obs_dim, list(cfg.critic_hidden), 1, cfg.activation, 1.0)
-        return policy, value
-    trunk = nn.Sequential(*_hidden_layers(obs_dim, list(cfg.actor_hidden), cfg.activation))
-    width = cfg.actor_hidden[-1]
-    return (
-        nn.Sequential(trunk, _linear(width, action_dim, 0.01)),
-        nn.Sequential(trunk, _linear(width, 1, 1.0)),
-    )
-
-
-def build_actor_critic(
-    obs_dim: int, action_dim: int, cfg: PPOConfig
-) -> tuple[ProbabilisticActor, ValueOperator]:
-    """Gaussian actor (``observation -> loc, scale -> action``) and critic (``-> state_value``).
-
-    With ``cfg.shared_trunk`` the two share their trunk's parameters: each one's
-    ``state_dict`` holds the trunk (fusing both alike keeps them equal).
-    """
-    policy, value = _bodies(obs_dim, action_dim, cfg)
-    net = _GaussianPolicyNet(policy, action_dim, cfg.init_log_std)
-    actor = ProbabilisticActor(
-        TensorDictModule(net, in_keys=["observation"], out_keys=["loc", "scale"]),
-        in_keys=["loc", "scale"],
-        distribution_class=IndependentNormal,
-        return_log_prob=True,
-        default_interaction_type=ExplorationType.RANDOM,
-    )
-    critic = ValueOperator(value, in_keys=["observation"])
-    return actor, critic
-
-
-def bounds_loss(loc: Tensor, bound: float = SOFT_BOUND) -> Tensor:
-    """rl_games' bounds loss: ``mean_B sum_A (relu(loc - b)^2 + relu(-b - loc)^2)``.
-
-    Args:
-        loc: action means ``[..., A]``.
-        bound: the soft bound ``b``.
-
-    Returns:
-        A scalar.
-    """
-    return (loc.abs() - bound).clamp(min=0.0).pow(2).sum(-1).mean()
-
-
-class BoundedClipPPOLoss(ClipPPOLoss):
-    """torchrl's ``ClipPPOLoss``, plus rl_games' bounds loss on the action mean.
-
-    The output gains ``loss_bounds`` (``bounds_coef *`` :func:`bounds_loss`) when
-    ``bounds_coef > 0``. The mean is the one the PPO objective's distribution was built from
-    (no second actor pass).
-
-    Args:
-        actor, critic: as for ``ClipPPOLoss``.
-        bounds_coef: weight of the bounds loss (0: none).
-        **kwargs: ``ClipPPOLoss``'s keyword arguments.
-    """
-
-    def __init__(
-        self, actor: ProbabilisticActor, critic: ValueOperator, bounds_coef: float = 0.0,
-        **kwargs: Any,
-    ) -> None:
-        super().__init__(actor, critic, **kwargs)
-        self.bounds_coef = float(bounds_coef)
-        self._loc: Tensor | None = None
-
-    def _get_cur_log_prob(
-        self, tensordict: TensorDictBase, params: Any = None
-    ) -> tuple[Tensor, torch.distributions.Distribution, bool]:
-        # torchrl's hook for the current policy's distribution: keep its mean for the bounds loss
-        log_prob, dist, is_composite = super()._get_cur_log_prob(tensordict, params)
-        if params is None:  # the current policy, not a proximal copy
-            self._loc = dist.mean
-        return log_prob, dist, is_composite
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        out = super().forward(tensordict)
-        loc, self._loc = self._loc, None
-        if self.bounds_coef > 0:
-            out.set("loss_bounds", self.bounds_coef * bounds_loss(loc))
-        return out
-
-
-def make_loss(actor: ProbabilisticActor, critic: ValueOperator, cfg: PPOConfig) -> BoundedClipPPOLoss:
-    """The PPO loss as the trainer configures it from ``cfg`` (l2 critic loss, advantages
-    normalised per minibatch; value clipping at ``clip_epsilon`` with ``cfg.clip_value``)."""
-    return BoundedClipPPOLoss(
-        actor,
-        critic,
-        bounds_coef=cfg.bounds_loss_coef,
-        clip_epsilon=cfg.clip_epsilon,
-        clip_value=cfg.clip_value,
-        entropy_bonus=cfg.entropy_coeff > 0,
-        entropy_coeff=cfg.entropy_coeff if cfg.entropy_coeff > 0 else None,
-        critic_coeff=cfg.critic_coeff,
-        loss_critic_type="l2",
-        normalize_advantage=True,
-    )
-
-
 @torch.no_grad()
 def normalize_values(data: TensorDictBase, norm: ValueNormalizer) -> None:
     """rl_games' ``prepare_dataset`` for ``normalize_value``, in place on ``data``.
@@ -317,9 +136,12 @@ class PPOTrainer:
     """PPO on one batched task under a swappable reward.
 
     The trainer owns the torchrl env stack (:func:`roska.rl.env.make_env`), a ``Collector`` that
-    keeps episodes running across epochs, ``GAE``, ``ClipPPOLoss`` (with rl_games' bounds loss)
-    and Adam. With ``cfg.normalize_value`` the critic predicts normalised values: GAE sees them
-    denormalised, the critic loss compares normalised predictions, old values and targets.
+    keeps episodes running across epochs and acts with :attr:`actor` (a
+    :class:`~roska.rl.actor_critic.GaussianActor`), ``GAE``, the PPO loss
+    (:func:`roska.rl.update.clip_ppo_loss`: ``ClipPPOLoss``'s terms and rl_games' bounds loss)
+    and Adam over :func:`~roska.rl.actor_critic.actor_critic_parameters`. With
+    ``cfg.normalize_value`` the critic predicts normalised values: GAE sees them denormalised,
+    the critic loss compares normalised predictions, old values and targets.
 
     Args:
         task: the batched task (its ``num_envs`` copies are the PPO batch's width).
@@ -366,32 +188,17 @@ class PPOTrainer:
         self.advantage = GAE(
             gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=value_net, average_gae=False
         )
-        self.loss = make_loss(self.actor, self.critic, cfg)
-        self.forward = ActorCriticForward(self.actor.module[0].module, self.critic.module)
-        self._loss_kwargs = dict(
-            clip_epsilon=cfg.clip_epsilon,
-            critic_coeff=cfg.critic_coeff,
-            clip_value=cfg.clip_value,
-            entropy_coeff=cfg.entropy_coeff,
-            bounds_coef=cfg.bounds_loss_coef,
-            bound=SOFT_BOUND,
-        )
-        # the loss module's parameters are the networks' own (a shared trunk once)
-        self._params = list(self.loss.parameters())
+        self.forward = ActorCriticForward(self.actor.net, self.critic.module)
+        self._params = actor_critic_parameters(self.actor, self.critic)
         self.lr = float(cfg.lr)
         self.optim = self._make_optim()
         self.frames_per_epoch = task.num_envs * cfg.horizon
         self.reward_norm = (
             ReturnNormalizer(task.num_envs, cfg.gamma) if cfg.normalize_reward else None
         )
-        # collection acts with a sampler over the actor's own network (same draws and
-        # log-probabilities as self.actor, a fraction of its per-step cost)
-        self.behaviour = _Behaviour(
-            _GaussianSampler(self.actor.module[0].module), self.loss.tensor_keys.sample_log_prob
-        )
         self.collector = Collector(
             self.env,
-            self.behaviour,
+            self.actor,
             frames_per_batch=self.frames_per_epoch,
             total_frames=-1,
             # reward terms change names when the reward is swapped: no preallocated buffers
@@ -442,14 +249,14 @@ class PPOTrainer:
     def update(self, data: TensorDictBase) -> dict[str, float]:
         """GAE and ``ppo_epochs`` passes of minibatch PPO over ``data``; mean losses.
 
-        The loss is :func:`roska.rl.update.clip_ppo_loss` (``ClipPPOLoss``'s arithmetic on the
-        few tensors it reads, with one actor-critic pass per minibatch); each mini-epoch visits
-        the frames in the order of one ``torch.randperm``.
+        The loss is :func:`roska.rl.update.clip_ppo_loss` (``ClipPPOLoss``'s terms and the
+        bounds loss, on the few tensors they read, with one actor-critic pass per minibatch);
+        each mini-epoch visits the frames in the order of one ``torch.randperm``.
         """
         cfg = self.cfg
         with torch_threads(cfg.update_threads):
             self.prepare(data)
-            full = UpdateBatch.from_data(data, self.loss.tensor_keys.sample_log_prob)
+            full = UpdateBatch.from_data(data, LOG_PROB_KEY)
             n = len(full)
             mb = self.minibatch_size(n)
             sums: list[dict[str, Tensor]] = []
@@ -457,7 +264,7 @@ class PPOTrainer:
             for _ in range(cfg.ppo_epochs):
                 for batch in full.permuted(torch.randperm(n)).minibatches(mb):
                     loc, scale, value = self.forward(batch.observation)
-                    out = clip_ppo_loss(loc, scale, value, batch, **self._loss_kwargs)
+                    out = clip_ppo_loss(loc, scale, value, batch, cfg)
                     terms = [out[k] for k in LOSS_TERMS if k in out]
                     loss = sum(terms[1:], terms[0])
                     if not bool(torch.isfinite(loss)):  # before it reaches the parameters

@@ -164,8 +164,8 @@ class RewardTransform(Transform):
         total = total.reshape(*bs, 1).to(torch.float32)
         stacked = self._stack(terms, bs)
         if not (bool(torch.isfinite(total).all()) and bool(torch.isfinite(stacked).all())):
-            bad = (~torch.isfinite(stacked)).sum(0).tolist()
-            bad = {k: int(v) for k, v in zip(self.term_names, bad, strict=True) if v}
+            counts = (~torch.isfinite(stacked)).sum(0).tolist()
+            bad = {k: int(v) for k, v in zip(self.term_names, counts, strict=True) if v}
             raise NonFiniteRewardError(
                 f"reward {self.reward.name!r} is non-finite (as float32) in "
                 f"{int((~torch.isfinite(total)).sum())} of {total.numel()} copies"
@@ -218,6 +218,10 @@ class RunningObsNorm(Transform):
         clip: bound on the normalised values.
         eps: variance floor.
     """
+
+    loc: torch.Tensor
+    var: torch.Tensor
+    count: torch.Tensor
 
     def __init__(self, dim: int, clip: float = 5.0, eps: float = 1e-8) -> None:
         super().__init__(in_keys=["observation"], out_keys=["observation"])
@@ -277,7 +281,17 @@ class ReturnNormalizer(torch.nn.Module):
         num_envs: number of env copies (one running return each).
         gamma: discount of the running return.
         eps: variance floor.
+
+    Attributes:
+        ret: ``[N]`` each copy's running discounted return.
+        mean, var: ``[]`` the statistics of the returns.
+        count: ``[]`` how many returns they hold.
     """
+
+    ret: torch.Tensor
+    mean: torch.Tensor
+    var: torch.Tensor
+    count: torch.Tensor
 
     def __init__(self, num_envs: int, gamma: float, eps: float = 1e-8) -> None:
         super().__init__()
@@ -323,6 +337,10 @@ class ValueNormalizer(ValueNorm):
         clip: bound on normalised values (rl_games: 5).
         eps: added to the variance (rl_games: 1e-5).
     """
+
+    mean: torch.Tensor
+    var: torch.Tensor
+    count: torch.Tensor
 
     def __init__(self, clip: float = 5.0, eps: float = 1e-5) -> None:
         super().__init__(shape=1, epsilon=eps)

@@ -1,36 +1,40 @@
-"""The PPO update's fast path: torchrl's ``ClipPPOLoss`` arithmetic on plain tensors.
+"""The PPO update: the clipped PPO loss on plain tensors, its batches and its forward pass.
 
-``ClipPPOLoss`` on a minibatch TensorDict spends about half of the update's time outside the
-arithmetic (indexing every key of the epoch's TensorDict, rebuilding TensorDicts, dispatching
-through the actor and critic modules, and running a shared trunk twice). This module does the
-same computation without that:
+torchrl's ``ClipPPOLoss`` on a minibatch TensorDict spends about half of the update's time
+outside the arithmetic (indexing every key of the epoch's TensorDict, rebuilding TensorDicts,
+dispatching through the actor and critic modules, and running a shared trunk twice). This module
+computes the same loss without that:
 
 * :class:`UpdateBatch` takes the few tensors the loss reads out of the epoch's data once;
   each mini-epoch gathers them in its permuted order once, and minibatches are contiguous views;
 * :class:`ActorCriticForward` runs the policy mean, its scale and the value in one pass, the
   trunk once where the actor and critic share it;
-* :func:`clip_ppo_loss` is ``ClipPPOLoss``'s loss (as :func:`roska.rl.trainer.make_loss`
-  configures it: clipped objective, per-minibatch advantage standardisation, l2 critic loss with
-  optional value clipping, optional entropy bonus, rl_games' bounds loss) on those tensors.
+* :func:`clip_ppo_loss` is the trainer's loss: ``ClipPPOLoss``'s terms (clipped objective,
+  per-minibatch advantage standardisation, l2 critic loss with optional value clipping,
+  optional entropy bonus) plus rl_games' :func:`bounds_loss`, as :class:`~roska.config.PPOConfig`
+  sets them.
 
-A test holds :func:`clip_ppo_loss`'s terms and gradients equal to ``ClipPPOLoss``'s on the same
-batch, to float tolerance.
+Tests hold :func:`clip_ppo_loss`'s terms and gradients equal to torchrl's ``ClipPPOLoss`` on
+the same batch (to float tolerance), and its terms to hand-computed values.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
-import math
 from collections.abc import Iterator
 
 import torch
 from tensordict import TensorDictBase
 from torch import Tensor, nn
 
+from roska.config import PPOConfig
+from roska.rl.actor_critic import LOG_PROB_KEY, GaussianPolicyNet, normal_entropy, normal_log_prob
+
 #: ``ClipPPOLoss``'s advantage standardisation floor (torchrl: float32 resolution).
 ADV_EPS = float(torch.finfo(torch.float).resolution)
-_HALF_LOG_2PI = math.log(math.sqrt(2 * math.pi))
+#: rl_games' soft bound on the action mean (actions are clipped to [-1, 1]).
+SOFT_BOUND = 1.1
 
 
 @dataclasses.dataclass
@@ -54,7 +58,7 @@ class UpdateBatch:
     state_value: Tensor
 
     @classmethod
-    def from_data(cls, data: TensorDictBase, log_prob_key: str = "action_log_prob") -> UpdateBatch:
+    def from_data(cls, data: TensorDictBase, log_prob_key: str = LOG_PROB_KEY) -> UpdateBatch:
         """Read the loss's inputs out of prepared epoch data ``[N, T]`` (after GAE)."""
         n = data.numel()
 
@@ -91,35 +95,35 @@ class ActorCriticForward:
     """``obs -> (loc, scale, value)`` in one pass over the trainer's networks.
 
     Args:
-        policy_net: the actor's ``_GaussianPolicyNet`` (``mlp`` and ``log_std``).
+        policy_net: the actor's network (``mlp`` and ``log_std``).
         value_net: the critic's network (``obs -> [B, 1]``).
 
     With a shared trunk (``policy_net.mlp`` and ``value_net`` both ``Sequential(trunk,
     head)`` over the same trunk module), the trunk runs once for both heads.
     """
 
-    def __init__(self, policy_net: nn.Module, value_net: nn.Module) -> None:
-        self.log_std = policy_net.log_std
+    def __init__(self, policy_net: GaussianPolicyNet, value_net: nn.Module) -> None:
+        self.policy_net = policy_net
         mlp = policy_net.mlp
-        shared = (
+        self.trunk: nn.Module = nn.Identity()
+        self.heads: tuple[nn.Module, nn.Module] = (mlp, value_net)
+        self.shared = (
             isinstance(mlp, nn.Sequential)
             and isinstance(value_net, nn.Sequential)
             and len(mlp) == 2
             and len(value_net) == 2
             and mlp[0] is value_net[0]
         )
-        self.shared = shared
-        if shared:
+        if self.shared:
+            assert isinstance(mlp, nn.Sequential) and isinstance(value_net, nn.Sequential)
             self.trunk, self.heads = mlp[0], (mlp[1], value_net[1])
-        else:
-            self.trunk, self.heads = nn.Identity(), (mlp, value_net)
 
     def __call__(self, obs: Tensor) -> tuple[Tensor, Tensor, Tensor]:
+        """``obs [B, O] -> (loc [B, A], scale [B, A], value [B, 1])``."""
         h = self.trunk(obs)
         loc = self.heads[0](h)
         value = self.heads[1](h)
-        scale = self.log_std.clamp(-5.0, 2.0).exp().expand_as(loc)
-        return loc, scale, value
+        return loc, self.policy_net.scale(loc), value
 
 
 @functools.lru_cache(maxsize=8)
@@ -130,66 +134,75 @@ def _clip_bounds(clip_epsilon: float) -> tuple[float, float, float]:
     return float((-eps).log1p()), float(eps.log1p()), float(eps)
 
 
-def normal_log_prob(x: Tensor, loc: Tensor, scale: Tensor) -> Tensor:
-    """``log N(x; loc, scale)`` summed over the last dimension ``[..., A] -> [...]`` (as
-    ``torch.distributions.Normal`` computes it, inside torchrl's ``IndependentNormal``)."""
-    return (-((x - loc) ** 2) / (2 * scale**2) - scale.log() - _HALF_LOG_2PI).sum(-1)
+def bounds_loss(loc: Tensor, bound: float = SOFT_BOUND) -> Tensor:
+    """rl_games' bounds loss on the action mean.
+
+    ``mean_B sum_A (relu(loc - b)^2 + relu(-b - loc)^2)``, computed as
+    ``mean_B sum_A relu(|loc| - b)^2`` (the same value: at most one side is positive).
+
+    Args:
+        loc: action means ``[B, A]``.
+        bound: the soft bound ``b``.
+
+    Returns:
+        A scalar.
+    """
+    return (loc.abs() - bound).clamp(min=0.0).pow(2).sum(-1).mean()
 
 
 def clip_ppo_loss(
-    loc: Tensor,
-    scale: Tensor,
-    value: Tensor,
-    batch: UpdateBatch,
-    *,
-    clip_epsilon: float,
-    critic_coeff: float,
-    clip_value: bool = False,
-    entropy_coeff: float = 0.0,
-    bounds_coef: float = 0.0,
-    bound: float = 1.1,
+    loc: Tensor, scale: Tensor, value: Tensor, batch: UpdateBatch, cfg: PPOConfig
 ) -> dict[str, Tensor]:
-    """``ClipPPOLoss``'s terms for one minibatch.
+    """The PPO loss of one minibatch, term by term (their sum is what the update descends).
+
+    With ``r = exp(log pi(a|s) - log pi_old(a|s))``, advantages standardised over the minibatch
+    ``A = (adv - mean adv) / max(std adv, ADV_EPS)`` (unbiased std; left as they are for a
+    single row) and ``eps = cfg.clip_epsilon``:
+
+    * ``loss_objective = -mean(min(r A, clip(r, 1 - eps, 1 + eps) A))``;
+    * ``loss_critic = cfg.critic_coeff * mean((V_target - V)^2)``; with ``cfg.clip_value`` the
+      larger of that error and ``(V_target - (V_old + clip(V - V_old, -eps, eps)))^2``;
+    * ``loss_entropy = -cfg.entropy_coeff * mean(H[pi(.|s)])`` where ``entropy_coeff > 0``;
+    * ``loss_bounds = cfg.bounds_loss_coef *`` :func:`bounds_loss` ``(loc)`` where
+      ``bounds_loss_coef > 0``.
+
+    These are torchrl's ``ClipPPOLoss`` terms (l2 critic loss, ``normalize_advantage=True``,
+    the clip bounds in float32) plus rl_games' bounds loss.
 
     Args:
         loc, scale: the current policy's mean and standard deviation ``[B, A]``.
         value: the current critic's prediction ``[B, 1]``.
-        batch: the minibatch.
-        clip_epsilon: the ratio clip (and value clip, with ``clip_value``).
-        critic_coeff: weight of the l2 value error.
-        clip_value: clip the value prediction to ``state_value +- clip_epsilon``.
-        entropy_coeff: weight of the entropy bonus (0: none).
-        bounds_coef: weight of the bounds loss on ``loc`` (0: none).
-        bound: the bounds loss's soft bound.
+        batch: the minibatch (``B`` rows).
+        cfg: the PPO settings (``clip_epsilon``, ``critic_coeff``, ``clip_value``,
+            ``entropy_coeff``, ``bounds_loss_coef``).
 
     Returns:
         ``loss_objective``, ``loss_critic`` and, where enabled, ``loss_entropy`` and
-        ``loss_bounds`` (scalars with gradients); ``kl_approx``, ``clip_fraction`` and, with
-        ``clip_value``, ``value_clip_fraction`` (detached scalars).
+        ``loss_bounds`` (scalars with gradients); ``kl_approx`` (``mean(log pi_old - log pi)``),
+        ``clip_fraction`` and, with ``clip_value``, ``value_clip_fraction`` (detached scalars).
     """
     adv = batch.advantage
     if adv.numel() > 1:
         adv = (adv - adv.mean()) / adv.std().clamp_min(ADV_EPS)
     log_prob = normal_log_prob(batch.action, loc, scale)
     log_weight = (log_prob - batch.log_prob).unsqueeze(-1)
-    low, high, c = _clip_bounds(clip_epsilon)
+    low, high, c = _clip_bounds(cfg.clip_epsilon)
     log_weight_clip = log_weight.clamp(low, high)
     gain = torch.minimum(log_weight.exp() * adv, log_weight_clip.exp() * adv)
     out = {"loss_objective": -gain.mean()}
     with torch.no_grad():
         out["kl_approx"] = (batch.log_prob - log_prob).mean()
         out["clip_fraction"] = (log_weight_clip != log_weight).float().mean()
-    if entropy_coeff > 0:
-        entropy = (0.5 + _HALF_LOG_2PI + scale.log()).sum(-1)
-        out["loss_entropy"] = -entropy_coeff * entropy.mean()
+    if cfg.entropy_coeff > 0:
+        out["loss_entropy"] = -cfg.entropy_coeff * normal_entropy(scale).mean()
     error = (batch.value_target - value) ** 2
-    if clip_value:
+    if cfg.clip_value:
         delta = value - batch.state_value
         clipped = delta.clamp(-c, c)
         with torch.no_grad():
             out["value_clip_fraction"] = (delta != clipped).float().mean()
         error = torch.maximum(error, (batch.value_target - (batch.state_value + clipped)) ** 2)
-    out["loss_critic"] = critic_coeff * error.mean()
-    if bounds_coef > 0:
-        out["loss_bounds"] = bounds_coef * (loc.abs() - bound).clamp(min=0.0).pow(2).sum(-1).mean()
+    out["loss_critic"] = cfg.critic_coeff * error.mean()
+    if cfg.bounds_loss_coef > 0:
+        out["loss_bounds"] = cfg.bounds_loss_coef * bounds_loss(loc)
     return out

@@ -7,13 +7,17 @@ import numpy as np
 import pytest
 import torch
 from tensordict import TensorDict
+from tensordict.nn import TensorDictModule
 from torchrl.envs.utils import ExplorationType, set_exploration_type
+from torchrl.modules import IndependentNormal, ProbabilisticActor
 
 from roska.config import PPOConfig
 from roska.envs import make_task
 from roska.reward.builtin import builtin_reward
-from roska.rl.evaluate import DeterministicPolicy, bootstrap_ci, evaluate_policy
+from roska.rl.actor_critic import DeterministicPolicy, build_actor_critic
+from roska.rl.evaluate import bootstrap_ci, evaluate_policy
 from roska.rl.trainer import PPOTrainer
+from roska.rl.transforms import RunningObsNorm
 
 CFG = PPOConfig(horizon=8, ppo_epochs=1, minibatch_size=64, actor_hidden=[16], critic_hidden=[16])
 
@@ -67,8 +71,6 @@ _TINY = PPOConfig(actor_hidden=[4], critic_hidden=[4])
 
 
 def _tiny_actor_state():
-    from roska.rl.trainer import build_actor_critic
-
     actor, _ = build_actor_critic(3, 2, _TINY)
     return actor.state_dict()
 
@@ -78,11 +80,12 @@ def test_deterministic_policy_is_torchrls_deterministic_action():
     task = make_task("ant", num_envs=2, seed=0, nthread=1)
     policy = DeterministicPolicy(state, task.observation_dim, task.action_dim, CFG)
     obs = torch.randn(5, task.observation_dim) * 3
-    from roska.rl.trainer import build_actor_critic
-    from roska.rl.transforms import RunningObsNorm
-
-    actor, _ = build_actor_critic(task.observation_dim, task.action_dim, CFG)
-    actor.load_state_dict(state["actor"])
+    mine, _ = build_actor_critic(task.observation_dim, task.action_dim, CFG)
+    mine.load_state_dict(state["actor"])
+    actor = ProbabilisticActor(  # torchrl's actor over the same network: the reference
+        TensorDictModule(mine.net, in_keys=["observation"], out_keys=["loc", "scale"]),
+        in_keys=["loc", "scale"], distribution_class=IndependentNormal, return_log_prob=True,
+    )
     norm = RunningObsNorm(task.observation_dim)
     norm.load_state_dict(state["obs_norm"])
     with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():

@@ -8,24 +8,15 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 from tensordict import TensorDict
-from tensordict.nn import TensorDictModule
-from torch import nn
-from torchrl.envs.utils import ExplorationType
-from torchrl.modules import IndependentNormal, ProbabilisticActor, ValueOperator
 
 from roska.config import PPOConfig, register_configs, to_dataclass
 from roska.envs import make_task
 from roska.evolution.policy import fresh_init_state, fused_start
 from roska.reward.builtin import builtin_reward
-from roska.rl.evaluate import DeterministicPolicy
-from roska.rl.trainer import (
-    PPOTrainer,
-    bounds_loss,
-    build_actor_critic,
-    make_loss,
-    normalize_values,
-)
+from roska.rl.actor_critic import DeterministicPolicy, build_actor_critic, normal_log_prob
+from roska.rl.trainer import PPOTrainer, normalize_values
 from roska.rl.transforms import ValueNormalizer
+from roska.rl.update import UpdateBatch, bounds_loss, clip_ppo_loss
 
 CONF = Path(__file__).resolve().parents[2] / "conf"
 TASKS = ("ant", "humanoid", "shadow_hand", "shadow_hand_upside_down", "allegro_hand",
@@ -110,35 +101,17 @@ def test_shared_trunk_needs_one_hidden_spec():
 # -- the loss terms against hand values ------------------------------------------------------
 
 
-class _Echo(nn.Module):
-    """``obs -> (loc = obs, scale = 1)``: the test chooses the action means."""
-
-    def forward(self, obs):
-        return obs, torch.ones_like(obs)
-
-
 def _hand_loss(cfg, obs, old_value, target):
-    """The trainer's loss on a hand batch: loc = obs [B, 2], critic V(s) = obs[:, 0]."""
-    actor = ProbabilisticActor(
-        TensorDictModule(_Echo(), in_keys=["observation"], out_keys=["loc", "scale"]),
-        in_keys=["loc", "scale"], distribution_class=IndependentNormal, return_log_prob=True,
-        default_interaction_type=ExplorationType.RANDOM,
-    )
-    lin = nn.Linear(2, 1)
-    with torch.no_grad():
-        lin.weight.copy_(torch.tensor([[1.0, 0.0]]))
-        lin.bias.zero_()
-    critic = ValueOperator(lin, in_keys=["observation"])
-    loss = make_loss(actor, critic, cfg)
+    """The trainer's loss on a hand batch: loc = obs [B, 2], scale = 1, V(s) = obs[:, 0]."""
     b = obs.shape[0]
     action = torch.zeros(b, 2)
-    batch = TensorDict(
-        observation=obs, action=action,
-        action_log_prob=IndependentNormal(obs, torch.ones_like(obs)).log_prob(action),
+    scale = torch.ones_like(obs)
+    batch = UpdateBatch(
+        observation=obs, action=action, log_prob=normal_log_prob(action, obs, scale),
         advantage=torch.tensor([[1.0], [-1.0], [0.5]])[:b],
-        state_value=old_value.view(b, 1), value_target=target.view(b, 1), batch_size=[b],
+        value_target=target.view(b, 1), state_value=old_value.view(b, 1),
     )
-    return loss(batch)
+    return clip_ppo_loss(obs, scale, obs[:, :1], batch, cfg)
 
 
 OBS = torch.tensor([[0.0, 0.5], [1.0, -2.0], [1.5, 0.0]])  # V = [0, 1, 1.5]
@@ -155,7 +128,7 @@ def test_value_clipping_by_hand():
     assert out["value_clip_fraction"].item() == pytest.approx(1.0)
     plain = _hand_loss(PPOConfig(critic_coeff=2.0), OBS, OLD, TARGET)
     assert plain["loss_critic"].item() == pytest.approx(2.0 * (1 + 1 + 2.25) / 3)
-    assert "value_clip_fraction" not in plain.keys() and "loss_bounds" not in plain.keys()
+    assert "value_clip_fraction" not in plain and "loss_bounds" not in plain
 
 
 def test_bounds_loss_by_hand():
@@ -240,11 +213,12 @@ def test_shared_trunk_has_the_separate_heads_shapes_and_one_trunk():
     for actor, critic in (separate, shared):
         out = critic(actor(td.clone()))
         shapes.append({k: tuple(out[k].shape) for k in
-                       ("loc", "scale", "action", "action_log_prob", "state_value")})
-    assert shapes[0] == shapes[1] == {"loc": (5, 8), "scale": (5, 8), "action": (5, 8),
-                                      "action_log_prob": (5,), "state_value": (5, 1)}
+                       ("action", "action_log_prob", "state_value")})
+        assert tuple(actor.net(td["observation"])[1].shape) == (5, 8)  # the scale
+    assert shapes[0] == shapes[1] == {"action": (5, 8), "action_log_prob": (5,),
+                                      "state_value": (5, 1)}
     actor, critic = shared
-    trunk = actor.module[0].module.mlp[0]
+    trunk = actor.net.mlp[0]
     assert critic.module[0] is trunk
     unique = {id(p): p for p in [*actor.parameters(), *critic.parameters()]}
     # trunk 60-32-16, mean head 16-8, log_std 8, value head 16-1
@@ -265,7 +239,7 @@ def test_shared_trunk_state_round_trip_and_checks(tmp_path):
         assert all(torch.equal(got[k], v) for k, v in sd[part].items()), part
     obs = torch.randn(5, tr.task.observation_dim)
     assert torch.allclose(tr.critic.module(obs), other.critic.module(obs))
-    assert other.critic.module[0] is other.actor.module[0].module.mlp[0]  # still one trunk
+    assert other.critic.module[0] is other.actor.net.mlp[0]  # still one trunk
     other.learn(1)
     bad = {**sd, "critic": {k: v + 1.0 if k.startswith("module.0.") else v
                             for k, v in sd["critic"].items()}}
@@ -293,7 +267,7 @@ def test_fusion_keeps_the_trunk_shared_and_the_value_statistics():
     trunk = start.critic.module[0][0].weight
     key = "module.0.0.weight"  # the critic's trunk (module.0), first layer
     assert torch.equal(trunk, 0.5 * best["critic"][key] + 0.5 * init["critic"][key])
-    assert torch.equal(start.actor.module[0].module.mlp[0][0].weight, trunk)
+    assert torch.equal(start.actor.net.mlp[0][0].weight, trunk)
     assert torch.equal(start.value_norm.count, best["value_norm"]["count"])
     start.learn(1)
     start.close()
@@ -305,7 +279,7 @@ def test_deterministic_policy_reads_a_shared_trunk_checkpoint():
     policy = DeterministicPolicy(tr.state_dict(), 60, 8, SMALL_SHARED)
     obs = torch.randn(6, 60)
     with torch.no_grad():
-        loc, _ = tr.actor.module[0].module(policy.norm.normalize(obs))
+        loc, _ = tr.actor.net(policy.norm.normalize(obs))
     assert torch.allclose(policy(obs), loc.clamp(-1, 1))
     tr.close()
 

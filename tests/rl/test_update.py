@@ -1,19 +1,69 @@
-"""The fast update's loss equals torchrl's ClipPPOLoss, term by term and in its gradients."""
+"""The update's loss equals torchrl's ClipPPOLoss, term by term and in its gradients, plus
+rl_games' bounds loss (torchrl has none: checked by hand)."""
+
+import math
 
 import pytest
 import torch
+from tensordict import TensorDict
+from tensordict.nn import TensorDictModule
+from torch import nn
+from torchrl.envs.utils import ExplorationType
+from torchrl.modules import IndependentNormal, ProbabilisticActor, ValueOperator
+from torchrl.objectives import ClipPPOLoss
 
 from roska.config import PPOConfig
 from roska.envs import make_task
 from roska.reward.builtin import builtin_reward
+from roska.rl.actor_critic import GaussianPolicyNet, actor_critic_parameters, normal_log_prob
 from roska.rl.trainer import LOSS_TERMS, PPOTrainer
-from roska.rl.update import UpdateBatch, clip_ppo_loss, normal_log_prob
+from roska.rl.update import UpdateBatch, bounds_loss, clip_ppo_loss
 
 SETTINGS = {
     "separate": dict(),
     "rl_games": dict(shared_trunk=True, clip_value=True, bounds_loss_coef=1e-2, normalize_value=True),
     "entropy": dict(entropy_coeff=0.01, clip_value=True),
 }
+COMPARED = (*LOSS_TERMS, "kl_approx", "clip_fraction", "value_clip_fraction")
+
+
+def torchrl_loss(net: nn.Module, critic: ValueOperator, cfg: PPOConfig) -> ClipPPOLoss:
+    """torchrl's ClipPPOLoss over the same networks, configured as clip_ppo_loss reads ``cfg``:
+    the reference (l2 critic loss, advantages standardised per minibatch, value clipping at
+    ``clip_epsilon`` with ``clip_value``)."""
+    actor = ProbabilisticActor(
+        TensorDictModule(net, in_keys=["observation"], out_keys=["loc", "scale"]),
+        in_keys=["loc", "scale"], distribution_class=IndependentNormal, return_log_prob=True,
+        default_interaction_type=ExplorationType.RANDOM,
+    )
+    return ClipPPOLoss(
+        actor, critic, clip_epsilon=cfg.clip_epsilon, clip_value=cfg.clip_value,
+        entropy_bonus=cfg.entropy_coeff > 0,
+        entropy_coeff=cfg.entropy_coeff if cfg.entropy_coeff > 0 else None,
+        critic_coeff=cfg.critic_coeff, loss_critic_type="l2", normalize_advantage=True,
+    )
+
+
+def _reference(net: nn.Module, critic: ValueOperator, td: TensorDict, cfg: PPOConfig) -> dict:
+    """torchrl's terms on ``td``, plus (where enabled) the bounds loss of the policy's mean on
+    ``td``'s observations (a second pass: a graph of its own)."""
+    ref = {k: v.reshape(()) for k, v in torchrl_loss(net, critic, cfg)(td).items()}
+    if cfg.bounds_loss_coef > 0:
+        ref["loss_bounds"] = cfg.bounds_loss_coef * bounds_loss(net(td["observation"])[0])
+    return ref
+
+
+def _assert_equal_with_gradients(out: dict, ref: dict, params: list) -> None:
+    keys = [k for k in COMPARED if k in ref]
+    assert sorted(k for k in out if k in COMPARED) == sorted(keys)
+    for k in keys:
+        torch.testing.assert_close(out[k], ref[k], rtol=1e-5, atol=1e-6, msg=k)
+    total = sum(out[k] for k in LOSS_TERMS if k in out)
+    total_ref = sum(ref[k] for k in LOSS_TERMS if k in ref)
+    grads = torch.autograd.grad(total, params)
+    grads_ref = torch.autograd.grad(total_ref, params)
+    for g, g_ref in zip(grads, grads_ref, strict=True):
+        torch.testing.assert_close(g, g_ref, rtol=1e-4, atol=1e-6)
 
 
 def _trainer(**kw) -> PPOTrainer:
@@ -22,13 +72,8 @@ def _trainer(**kw) -> PPOTrainer:
     return PPOTrainer(task, builtin_reward("human", task), cfg, seed=3)
 
 
-def _grads(tr: PPOTrainer, loss: torch.Tensor) -> list[torch.Tensor]:
-    params = list(tr.loss.parameters())
-    return list(torch.autograd.grad(loss, params, allow_unused=False))
-
-
 @pytest.mark.parametrize("name", sorted(SETTINGS))
-def test_loss_and_gradients_equal_clip_ppo_loss(name):
+def test_loss_and_gradients_equal_clip_ppo_loss_on_training_data(name):
     tr = _trainer(**SETTINGS[name])
     tr.learn(1)  # move the policy away from its init: ratios differ from 1, some clip
     data = tr.collect()
@@ -39,19 +84,91 @@ def test_loss_and_gradients_equal_clip_ppo_loss(name):
             p.add_(0.3 * torch.randn_like(p))
     flat = data.reshape(-1)
     idx = torch.randperm(flat.shape[0], generator=torch.Generator().manual_seed(0))[:48]
-    ref = tr.loss(flat[idx])
     batch = UpdateBatch.from_data(data).permuted(idx)
     loc, scale, value = tr.forward(batch.observation)
-    out = clip_ppo_loss(loc, scale, value, batch, **tr._loss_kwargs)
-    keys = [k for k in (*LOSS_TERMS, "kl_approx", "clip_fraction", "value_clip_fraction") if k in ref.keys()]
-    assert sorted(k for k in out if k in keys) == sorted(keys)
+    out = clip_ppo_loss(loc, scale, value, batch, tr.cfg)
+    ref = _reference(tr.actor.net, tr.critic, flat[idx], tr.cfg)
     assert float(ref["clip_fraction"]) > 0  # the clipped branch is exercised
-    for k in keys:
-        torch.testing.assert_close(out[k], ref[k].reshape(()), rtol=1e-5, atol=1e-6, msg=k)
-    total_ref = sum(ref[k] for k in LOSS_TERMS if k in ref.keys())
-    total = sum(out[k] for k in LOSS_TERMS if k in out)
-    for g, g_ref in zip(_grads(tr, total), _grads(tr, total_ref), strict=True):
-        torch.testing.assert_close(g, g_ref, rtol=1e-4, atol=1e-6)
+    _assert_equal_with_gradients(out, ref, tr._params)
+    tr.close()
+
+
+# -- a hand-built batch: loc = obs (identity mean), V(s) = obs[:, 0] --------------------------
+
+OBS = torch.tensor([[0.0, 0.5], [1.0, -2.0], [1.5, 0.0], [-1.3, 0.2]])
+ACTION = torch.tensor([[0.2, 0.1], [0.9, -1.5], [1.0, 0.3], [-1.0, 0.0]])
+#: log pi - log pi_old per row: rows 0 and 1 fall outside [log 0.8, log 1.2], rows 2 and 3 do not
+LOG_RATIO = torch.tensor([-0.5, 0.3, -0.05, 0.0])
+ADVANTAGE = torch.tensor([[1.0], [-1.0], [0.5], [2.0]])
+OLD_VALUE = torch.tensor([[0.5], [0.5], [1.0], [-1.0]])
+TARGET = torch.tensor([[1.0], [0.0], [3.0], [-2.0]])
+LOG_STD = torch.tensor([-0.5, 0.3])
+
+
+def _hand_networks():
+    mean = nn.Linear(2, 2)
+    value = nn.Linear(2, 1)
+    with torch.no_grad():
+        mean.weight.copy_(torch.eye(2))
+        mean.bias.zero_()
+        value.weight.copy_(torch.tensor([[1.0, 0.0]]))
+        value.bias.zero_()
+    net = GaussianPolicyNet(mean, 2, 0.0)
+    with torch.no_grad():
+        net.log_std.copy_(LOG_STD)
+    return net, ValueOperator(value, in_keys=["observation"])
+
+
+def _hand_batch(net):
+    with torch.no_grad():
+        loc, scale = net(OBS)
+        old_log_prob = normal_log_prob(ACTION, loc, scale) - LOG_RATIO
+    return UpdateBatch(observation=OBS, action=ACTION, log_prob=old_log_prob,
+                       advantage=ADVANTAGE, value_target=TARGET, state_value=OLD_VALUE)
+
+
+HAND_SETTINGS = {
+    "plain": PPOConfig(),
+    "value_clip": PPOConfig(clip_value=True, critic_coeff=2.0),
+    "entropy": PPOConfig(entropy_coeff=0.05),
+    "bounds": PPOConfig(bounds_loss_coef=0.5, clip_epsilon=0.1),
+    "all": PPOConfig(clip_value=True, entropy_coeff=0.01, bounds_loss_coef=1e-2, critic_coeff=0.5),
+}
+
+
+@pytest.mark.parametrize("name", sorted(HAND_SETTINGS))
+def test_loss_and_gradients_equal_clip_ppo_loss_on_a_hand_batch(name):
+    cfg = HAND_SETTINGS[name]
+    net, critic = _hand_networks()
+    batch = _hand_batch(net)
+    loc, scale = net(OBS)
+    out = clip_ppo_loss(loc, scale, critic.module(OBS), batch, cfg)
+    td = TensorDict(observation=OBS, action=ACTION, action_log_prob=batch.log_prob,
+                    advantage=ADVANTAGE, state_value=OLD_VALUE, value_target=TARGET,
+                    batch_size=[4])
+    ref = _reference(net, critic, td, cfg)
+    _assert_equal_with_gradients(out, ref, [*net.parameters(), *critic.parameters()])
+    # the hand values: the ratios of rows 0 and 1 are clipped (at eps = 0.2 and 0.1 alike)
+    assert out["clip_fraction"].item() == 0.5
+    assert out["kl_approx"].item() == pytest.approx(-float(LOG_RATIO.mean()))
+    if cfg.bounds_loss_coef:
+        # |loc| beyond 1.1: 2.0 (0.9^2), 1.5 (0.4^2), 1.3 (0.2^2), over 4 rows
+        assert out["loss_bounds"].item() == pytest.approx(cfg.bounds_loss_coef * 1.01 / 4)
+    if cfg.entropy_coeff:
+        h = 2 * (0.5 + 0.5 * math.log(2 * math.pi)) + float(LOG_STD.sum())
+        assert out["loss_entropy"].item() == pytest.approx(-cfg.entropy_coeff * h)
+
+
+def test_the_optimiser_gets_the_parameters_in_clip_ppo_losss_order():
+    """Adam's and the gradient clip's order (it decides the float sums): as ClipPPOLoss
+    listed them when it held the networks, actor first, a shared trunk once."""
+    for shared in (False, True):
+        tr = _trainer(shared_trunk=shared)
+        ref = list(torchrl_loss(tr.actor.net, tr.critic, tr.cfg).parameters())
+        mine = actor_critic_parameters(tr.actor, tr.critic)
+        assert [id(p) for p in mine] == [id(p) for p in ref]
+        assert [id(p) for p in tr._params] == [id(p) for p in ref]
+        tr.close()
 
 
 def test_shared_trunk_runs_once():
@@ -64,17 +181,6 @@ def test_shared_trunk_runs_once():
     handle.remove()
     assert calls == [1]
     assert not _trainer().forward.shared
-
-
-def test_normal_log_prob_by_hand():
-    # log N(1; 0, 2) = -1/8 - log 2 - log sqrt(2 pi); two dims sum
-    x = torch.tensor([[1.0, 0.0]])
-    lp = normal_log_prob(x, torch.zeros(1, 2), torch.full((1, 2), 2.0))
-    half_log_2pi = 0.5 * torch.log(torch.tensor(2 * torch.pi))
-    expected = (-1 / 8 - torch.log(torch.tensor(2.0)) - half_log_2pi) + (
-        -torch.log(torch.tensor(2.0)) - half_log_2pi
-    )
-    torch.testing.assert_close(lp, expected.reshape(1))
 
 
 def test_minibatches_cover_a_permutation_once():
