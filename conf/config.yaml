@@ -6,6 +6,7 @@ defaults:
   - method: roska
   - llm: offline
   - scale: smoke  # ~25 s here; scale=small (~30 min) is the first real experiment
+  - fitness: mts  # the one number every decision uses: mts | smoothed | validation
   - _self_
 
 seed: 0

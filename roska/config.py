@@ -535,6 +535,66 @@ class EvalConfig:
         _check(self.retrain_seeds >= 0, "eval.retrain_seeds", "must be >= 0")
 
 
+#: the fitness options (:mod:`roska.fitness`)
+FITNESSES = ("mts", "smoothed", "validation")
+#: which state a candidate keeps (``policy.keep``)
+KEEPS = ("best", "last")
+
+
+@dataclass
+class FitnessConfig:
+    """The fitness: the one number every decision of a run uses (:mod:`roska.fitness`).
+
+    The batch winner, ``theta_best``, the value V the dynamic population must beat, SC-BO's
+    objective ``s(alpha)`` and a baseline's choice of best reward all use it. ``mts`` is the
+    paper's per-epoch maximum; ``smoothed`` the maximum of a trailing mean over ``window``
+    epochs; ``validation`` the deterministic policy's mean score on ``episodes`` validation
+    episodes every ``every`` epochs (seeds no training job and no held-out test uses; the same
+    episodes for every candidate of a run), its env steps counted as ``validation_frames``.
+
+    Attributes:
+        name: one of :data:`FITNESSES`.
+        window: W, epochs of ``smoothed``'s moving mean (>= 1; 1 is ``mts``).
+        every: E, epochs between validation rounds of ``validation`` (>= 1); a phase's last
+            epoch is always validated.
+        episodes: validation episodes per round (>= 1).
+        margin_se: k >= 0: a candidate replaces ``theta_best`` only if
+            ``f_new - f_best > k * sqrt(se_new**2 + se_best**2)`` (0: any improvement, the
+            paper's rule; an unknown standard error counts as 0).
+    """
+
+    name: str = "mts"
+    window: int = 10
+    every: int = 10
+    episodes: int = 16
+    margin_se: float = 0.0
+
+    def validate(self) -> None:
+        _check(self.name in FITNESSES, "fitness.name",
+               f"must be one of {', '.join(FITNESSES)}, got {self.name!r}")
+        _check(self.window >= 1, "fitness.window", f"must be >= 1, got {self.window}")
+        _check(self.every >= 1, "fitness.every", f"must be >= 1, got {self.every}")
+        _check(self.episodes >= 1, "fitness.episodes", f"must be >= 1, got {self.episodes}")
+        _check(self.margin_se >= 0, "fitness.margin_se", f"must be >= 0, got {self.margin_se}")
+
+
+@dataclass
+class PolicyConfig:
+    """Which state of a candidate's training is kept, fused, evaluated and exported.
+
+    Attributes:
+        keep: ``best``: the state its fitness scored (rl_games' best checkpoint): for a
+            task-score fitness the state that collected the picked epoch, for ``validation``
+            the state validated; ``last``: the state at the end of its training.
+    """
+
+    keep: str = "best"
+
+    def validate(self) -> None:
+        _check(self.keep in KEEPS, "policy.keep",
+               f"must be one of {', '.join(KEEPS)}, got {self.keep!r}")
+
+
 #: run-level and job loggers (:func:`roska.rl.loggers.make_logger_for`)
 LOGGERS = ("csv", "tensorboard", "both", "wandb", "none")
 #: where candidates train (:func:`roska.evolution.executors.make_executor`)
@@ -643,6 +703,8 @@ class Config:
     executor: ExecutorConfig = field(default_factory=ExecutorConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    fitness: FitnessConfig = field(default_factory=FitnessConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
     seed: int = 0
     resume: str | None = None
     results_dir: str | None = None
@@ -659,6 +721,8 @@ class Config:
         self.executor.validate()
         self.reward.validate()
         self.eval.validate()
+        self.fitness.validate()
+        self.policy.validate()
         _check(
             self.logger in LOGGERS,
             "logger",
