@@ -20,6 +20,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -96,7 +97,7 @@ def interpolate(a: DriftProfile, b: DriftProfile, t: float) -> DriftProfile:
     Returns:
         DriftProfile: the mix (fields marked ``log`` are interpolated in log space).
     """
-    values = {}
+    values: dict[str, Any] = {}  # each field's value: a float or a tuple of them
     for f in dataclasses.fields(DriftProfile):
         x, y, log = getattr(a, f.name), getattr(b, f.name), bool(f.metadata.get("log"))
         if isinstance(x, tuple):
@@ -291,10 +292,10 @@ def revise(
         notes.append("- I re-tune " + ", ".join(changes) + ".")
     adds = profile.adds(round_index)
     for _ in range(pick(rng, len(adds), list(adds))):
-        cands = addable(fam, avail, d.terms, locked | dropped)
-        if not cands:
+        joinable = addable(fam, avail, d.terms, locked | dropped)
+        if not joinable:
             break
-        t = cands[pick(rng, len(cands), [x.p_include for x in cands])]
+        t = joinable[pick(rng, len(joinable), [x.p_include for x in joinable])]
         d.terms.append(draw_choice(t, rng))
         notes.append(f"- I add `{t.name}` ({t.doc}).")
     d.terms = ordered(avail, d.terms)

@@ -66,6 +66,15 @@ class Revision:
     edits: int = 0
     rewrite: bool = False
 
+    @property
+    def series(self) -> Mapping[str, SeriesStats]:
+        """The measured series by name (none without measurements).
+
+        Returns:
+            Mapping[str, SeriesStats]: ``stats.series``, or an empty mapping.
+        """
+        return {} if self.stats is None else self.stats.series
+
     def touch(self, name: str, note: str, edits: int = 1) -> None:
         """Record that a rule changed term ``name``.
 
@@ -82,7 +91,10 @@ class Revision:
 class Rule(Protocol):
     """An analysis rule: reads the feedback, edits the revision."""
 
-    name: str
+    @property
+    def name(self) -> str:
+        """The rule's name."""
+        ...
 
     def apply(self, rev: Revision) -> None:
         """Edit ``rev`` (its design, notes, locks, ``rewrite`` flag).
@@ -127,7 +139,7 @@ class NearZeroTaskScore:
     name: str = "near_zero_task_score"
 
     def apply(self, rev: Revision) -> None:  # noqa: D102 - see Rule
-        score = rev.stats.series.get(TASK_SCORE)
+        score = rev.series.get(TASK_SCORE)
         if score is None:
             return
         if score_near_zero(score):
@@ -171,20 +183,34 @@ def flat_temperature_factor(transform: str, level: float) -> float:
     return factor
 
 
+def _parameter(c: TermChoice) -> float:
+    """The temperature or threshold of a term whose transform has one (the repairs below but
+    :func:`_fix_linear` are of such transforms)."""
+    if c.temperature is None:
+        raise ValueError(f"term {c.name!r}: its {c.transform} transform has no temperature")
+    return c.temperature
+
+
 def _retemper(td: TermDef, c: TermChoice, s: SeriesStats, d: Design) -> tuple[str, int]:
-    old = c.temperature
+    old = _parameter(c)
     c.temperature = round_sig(old * flat_temperature_factor(c.transform, _level(c, s)))
     return f"I change its temperature {old:g} -> {c.temperature:g}.", 1
 
 
 def _to_exp(td: TermDef, c: TermChoice, s: SeriesStats, d: Design) -> tuple[str, int]:
+    old = _parameter(c)
     try:
         spec = td.transform("exp")
     except KeyError:
-        c.temperature = round_sig(c.temperature * 0.5)
+        c.temperature = round_sig(old * 0.5)
         return f"I halve its temperature to {c.temperature:g}.", 1
     u = _level(c, s)
-    dist = max(1.0 / max(u, 1e-6) - c.temperature, 1e-3) if u > 0 else spec.temperature
+    if u > 0:
+        dist = max(1.0 / max(u, 1e-6) - old, 1e-3)
+    elif spec.temperature is not None:
+        dist = spec.temperature
+    else:
+        raise ValueError(f"term {td.name!r}: its exp transform has no default temperature")
     c.transform, c.weight = "exp", round_sig(spec.weight)
     c.temperature = round_sig(max(float(dist) / math.log(2.0), 1e-3))
     return (
@@ -194,7 +220,9 @@ def _to_exp(td: TermDef, c: TermChoice, s: SeriesStats, d: Design) -> tuple[str,
 
 
 def _move_threshold(td: TermDef, c: TermChoice, s: SeriesStats, d: Design) -> tuple[str, int]:
-    old, loosen = c.temperature, TRANSFORMS[c.transform].loosen
+    old, loosen = _parameter(c), TRANSFORMS[c.transform].loosen
+    if loosen is None:
+        raise ValueError(f"transform {c.transform!r} has no threshold to move")
     # a bonus that (almost) never fires is loosened, one that always fires is tightened
     c.temperature = round_sig(old * (loosen if _level(c, s) < 0.5 else 1.0 / loosen))
     return f"I move its threshold {old:g} -> {c.temperature:g}.", 1
@@ -239,7 +267,7 @@ class FlatTerms:
     def apply(self, rev: Revision) -> None:  # noqa: D102 - see Rule
         for c in list(rev.design.terms):
             td = rev.family.term(c.name)
-            s = rev.stats.series.get(c.name)
+            s = rev.series.get(c.name)
             if s is None or td.sense == "constant" or not is_flat(s):
                 continue
             fix = FLAT_FIXES[TRANSFORMS[c.transform].flat_fix]
@@ -259,7 +287,7 @@ class DominantTerm:
     name: str = "dominant_term"
 
     def apply(self, rev: Revision) -> None:  # noqa: D102 - see Rule
-        series = rev.stats.series
+        series = rev.series
         means = {
             c.name: abs(series[c.name].mean)
             for c in rev.best.terms
@@ -291,7 +319,7 @@ class KeptTerms:
 
     def apply(self, rev: Revision) -> None:  # noqa: D102 - see Rule
         for c in rev.best.terms:
-            s = rev.stats.series.get(c.name)
+            s = rev.series.get(c.name)
             if c.name in rev.locked or s is None:
                 continue
             if rev.family.term(c.name).sense == "constant":
