@@ -4,7 +4,8 @@ A search proposes fusion ratios ``alpha`` in [0, 1] and asks a caller-supplied c
 them; it knows nothing about RL. For ROSKA the callback fuses ``theta_best`` with a fresh
 ``theta_0`` at ratio ``alpha`` (:mod:`roska.evolution.fusion`), trains the fused policy for a short
 budget under the candidate reward and returns the task score together with the epochs and frames
-it used and the trained policy state (see :class:`EvalResult`).
+it used, the trained policy state and, when known, the score's standard error (see
+:class:`EvalResult`).
 
 Three searches are provided (build them by name with :func:`make_search`):
 
@@ -57,6 +58,10 @@ __all__ = [
 #: Two alphas closer than this are considered the same point (never evaluated twice by SC-BO).
 MIN_DISTANCE = 1e-3
 
+#: The smallest known noise variance given to SC-BO's GP, in score units squared (se = 1e-4): a
+#: zero standard error would make ``K + D`` singular when two alphas are close.
+MIN_NOISE_VARIANCE = 1e-8
+
 
 class SearchError(RuntimeError):
     """Raised when a search cannot produce a result, e.g. every evaluation scored NaN/inf.
@@ -82,12 +87,17 @@ class EvalResult:
         frames (int): environment frames (steps summed over parallel envs) spent (>= 0).
         state (Any): the trained policy state for this alpha, opaque to the search; the search
             keeps only the best trial's state and drops the others.
+        se (float): the standard error of ``score`` (its known observation noise, e.g. the
+            standard error of the mean of the epochs or episodes it averages), a finite number
+            >= 0; NaN (or None) when unknown. :class:`SCBO` fits its GP with these as fixed noise
+            when every finite score has one, and infers one noise level otherwise.
     """
 
     score: float
     epochs: int
     frames: int
     state: Any = None
+    se: float = math.nan
 
 
 #: Evaluation callback: takes a fusion ratio alpha in [0, 1], returns its :class:`EvalResult`.
@@ -113,10 +123,12 @@ class SearchResult:
         best_state (Any): its trained policy state (as returned by the callback).
         trials (list[Trial]): every evaluation, in order.
         posterior (dict | None): the GP posterior of the score on a grid of alphas,
-            ``{"alpha": [G floats], "mean": [G], "std": [G], "noise_std": float}`` where ``std`` is
-            the standard deviation of the latent function (without observation noise) and
-            ``noise_std`` the inferred observation-noise standard deviation, all in score units;
-            None for searches without a GP.
+            ``{"alpha": [G floats], "mean": [G], "std": [G], "noise_std": float, "noise": str}``
+            where ``std`` is the standard deviation of the latent function (without observation
+            noise), all in score units, and ``noise`` says how the GP got its observation noise:
+            ``"inferred"`` (one level fitted to the data; ``noise_std`` is its standard deviation)
+            or ``"known"`` (the trials' standard errors; ``noise_std`` is the mean of the given
+            standard errors of the finite-score trials); None for searches without a GP.
         overhead_s (list[float]): wall-clock seconds of each SC-BO proposal step (GP fit plus
             acquisition maximisation), one per trial chosen by the GP; empty for other searches.
     """
@@ -148,6 +160,7 @@ class SearchResult:
             d = asdict(t)
             d["score"] = _json_float(t.score)
             d["acq_value"] = _json_float(t.acq_value)
+            d["se"] = _json_float(t.se)
             trials.append(d)
         return {
             "best_alpha": self.best_alpha,
@@ -191,6 +204,11 @@ def _check_unit(x: Any, name: str) -> float:
     return value
 
 
+def _known(se: float | None) -> bool:
+    """Whether ``se`` is a given standard error (not None/NaN; validated finite and >= 0)."""
+    return se is not None and math.isfinite(se)
+
+
 def _check_int(x: Any, name: str, minimum: int) -> int:
     if isinstance(x, bool) or not isinstance(x, numbers.Integral):
         raise ValueError(f"{name} must be an integer, got {x!r}")
@@ -229,6 +247,20 @@ class _Recorder:
                     f"evaluate({alpha}) returned {name}={v!r}, expected an integer >= 0",
                     self.trials,
                 )
+        se = res.se
+        if se is None or (isinstance(se, numbers.Real) and math.isnan(se)):
+            se = math.nan  # unknown
+        elif (
+            isinstance(se, bool)
+            or not isinstance(se, numbers.Real)
+            or not math.isfinite(se)
+            or se < 0
+        ):
+            raise SearchError(
+                f"evaluate({alpha}) returned se={se!r}, expected a finite number >= 0 or NaN "
+                "(unknown)",
+                self.trials,
+            )
         trial = Trial(
             alpha=alpha,
             score=score,
@@ -237,6 +269,7 @@ class _Recorder:
             index=len(self.trials),
             kind=kind,
             acq_value=acq_value,
+            se=float(se),
         )
         self.trials.append(trial)
         # Keep only the best state so far: the others are dropped here (the search holds no
@@ -349,8 +382,32 @@ class SCBO:
     fit a GP to the data ``D = {(alpha_i, s_i)}`` and evaluate the alpha maximising the expected
     improvement over the best observed score. The GP is a BoTorch ``SingleTaskGP`` (inputs
     normalised by ``Normalize(d=1)`` on the bounds [0, 1], outcomes standardised by
-    ``Standardize(m=1)``, homoskedastic observation noise inferred from the data, since RL scores
-    are noisy), fitted by maximising the marginal likelihood with ``fit_gpytorch_mll``. The
+    ``Standardize(m=1)``), fitted by maximising the marginal likelihood with ``fit_gpytorch_mll``.
+    Its observation model is
+
+        y_i = f(alpha_i) + eps_i,    eps_i ~ N(0, sigma_i^2) independent,
+
+    with the noise chosen as follows:
+
+    * **known noise**: when every finite-score trial so far came with a standard error
+      (:attr:`EvalResult.se`), ``sigma_i = se_i`` is given (BoTorch's ``train_Yvar = se**2``, a
+      fixed-noise likelihood) and only the kernel and mean are fitted;
+    * **inferred noise**: otherwise (any finite-score trial with an unknown se), one level
+      ``sigma_i = sigma`` for all trials is fitted with the rest (RL scores are noisy).
+
+    In the standardised units of the GP (``z_i = (y_i - m_y) / s_y``, ``m_y`` and ``s_y`` the
+    sample mean and standard deviation (n - 1; 1 if below 1e-8) of the scores fed to the GP; noise
+    variances ``sigma_i^2 / s_y^2``) the prior is ``f ~ GP(c, k)`` with a constant mean ``c`` and
+    BoTorch's default RBF kernel
+    ``k(a, a') = exp(-(a - a')^2 / (2 l^2))`` of lengthscale ``l`` (alphas already lie in [0, 1]).
+    With ``K = [k(alpha_i, alpha_j)]``, ``D = diag(sigma_i^2 / s_y^2)``, ``k_a = [k(a, alpha_i)]``
+    the posterior of the latent ``f(a)`` (without the observation noise) is
+
+        mean(a) = m_y + s_y * (c + k_a^T (K + D)^-1 (z - c 1))
+        var(a)  = s_y^2 * (k(a, a) - k_a^T (K + D)^-1 k_a)
+
+    and ``l``, ``c`` (and ``sigma`` when inferred) maximise the marginal likelihood
+    ``log N(z; c 1, K + D)`` plus BoTorch's default priors. The
     acquisition is ``LogExpectedImprovement`` (numerically robust EI), maximised by
     ``optimize_acqf`` over [0, 1] with ``num_restarts`` L-BFGS-B restarts from ``raw_samples``
     quasi-random points. An alpha within ``1e-3`` of an evaluated one is never evaluated again: if
@@ -358,7 +415,13 @@ class SCBO:
     log-EI is taken instead (and if the grid is exhausted, the midpoint of the widest gap).
 
     Non-finite scores (a diverged training) are recorded as trials but the GP is fed a finite
-    penalty instead (the lowest finite score observed so far), and they are never selected. If no
+    penalty instead (the lowest finite score observed so far), and they are never selected. With
+    known noise such a trial is given the largest noise variance of the finite-score trials (its
+    own se, if any, measures nothing real), so the penalty is trusted no more than the least
+    certain real score. Given variances below :data:`MIN_NOISE_VARIANCE` (score units squared) are
+    raised to it: an se of 0 (e.g. every validation episode scoring the same) would make the GP
+    interpolate that score exactly, and ``K + D`` is then singular whenever two alphas are close
+    (gpytorch itself raises standardised noise below 1e-6 to 1e-6, without a warning here). If no
     finite score has been observed when a GP must be fitted or at the end, SearchError is raised.
 
     Memory: only the best trial's ``state`` is kept; the states of worse trials are dropped as soon
@@ -436,8 +499,24 @@ class SCBO:
     # -- GP ------------------------------------------------------------------------------------
 
     @staticmethod
-    def _train_data(trials: Sequence[Trial]) -> tuple[torch.Tensor, torch.Tensor]:
-        """Returns (X, Y) of shapes (n, 1), float64, with non-finite scores replaced by a penalty."""
+    def _train_data(
+        trials: Sequence[Trial],
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+        """The GP's training data from the trials so far.
+
+        Args:
+            trials (Sequence[Trial]): the trials, at least one with a finite score.
+
+        Returns:
+            tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]: ``(X, Y, Yvar)``, each of
+            shape (n, 1) and float64: the alphas, the scores with non-finite ones replaced by the
+            lowest finite score, and the known noise variances ``max(se_i^2,
+            MIN_NOISE_VARIANCE)`` with a non-finite score's replaced by the largest of the others;
+            ``Yvar`` is None (noise to infer) unless every finite-score trial has a known se.
+
+        Raises:
+            SearchError: no trial has a finite score.
+        """
         scores = [t.score for t in trials]
         finite = [s for s in scores if math.isfinite(s)]
         if not finite:
@@ -450,10 +529,18 @@ class SCBO:
         y = [s if math.isfinite(s) else penalty for s in scores]
         X = torch.tensor([[t.alpha] for t in trials], dtype=torch.float64)
         Y = torch.tensor(y, dtype=torch.float64).unsqueeze(-1)
-        return X, Y
+        real = [t for t in trials if math.isfinite(t.score)]
+        if not all(_known(t.se) for t in real):
+            return X, Y, None
+        variances = [max(t.se**2, MIN_NOISE_VARIANCE) for t in real]
+        worst = max(variances)
+        var = [max(t.se**2, MIN_NOISE_VARIANCE) if math.isfinite(t.score) else worst
+               for t in trials]
+        return X, Y, torch.tensor(var, dtype=torch.float64).unsqueeze(-1)
 
     @staticmethod
-    def _fit_gp(X: torch.Tensor, Y: torch.Tensor):
+    def _fit_gp(X: torch.Tensor, Y: torch.Tensor, Yvar: torch.Tensor | None = None) -> SingleTaskGP:
+        """Fits the GP of the class docstring: inferred noise if ``Yvar`` is None, else known."""
         bounds = torch.tensor([[0.0], [1.0]], dtype=torch.float64)
         with warnings.catch_warnings():
             # Trials that all scored the same (a hand that never reaches a goal: all 0) make
@@ -462,9 +549,13 @@ class SCBO:
             warnings.filterwarnings(
                 "ignore", message=r"Data \(outcome observations\) is not standardized"
             )
+            # gpytorch's own floor on a fixed noise (1e-6 in standardised units, float64) is
+            # intended here (see MIN_NOISE_VARIANCE), not worth a warning per trial either.
+            warnings.filterwarnings("ignore", message=r"Very small noise values detected")
             model = SingleTaskGP(
                 X,
                 Y,
+                train_Yvar=Yvar,
                 input_transform=Normalize(d=1, bounds=bounds),
                 outcome_transform=Standardize(m=1),
             )
@@ -481,20 +572,34 @@ class SCBO:
     def _grid(self) -> torch.Tensor:
         return torch.linspace(0.0, 1.0, self.grid_size, dtype=torch.float64).unsqueeze(-1)
 
-    def _posterior(self, model) -> dict:
+    def _posterior(self, model: SingleTaskGP, trials: Sequence[Trial]) -> dict[str, Any]:
+        """The posterior record of :attr:`SearchResult.posterior` for a GP fitted on ``trials``.
+
+        ``noise_std`` is, with known noise, the mean of the finite-score trials' given standard
+        errors (as given, before the floor); with inferred noise, the fitted noise's standard
+        deviation in score units.
+        """
         grid = self._grid()
+        real_se = [t.se for t in trials if math.isfinite(t.score)]
+        known = bool(real_se) and all(_known(se) for se in real_se)
         with torch.no_grad():
             post = model.posterior(grid)
             mean = post.mean.squeeze(-1)
             std = post.variance.clamp_min(0.0).sqrt().squeeze(-1)
-            noise = model.likelihood.noise.reshape(-1)[0]
-            y_std = model.outcome_transform.stdvs.reshape(-1)[0]
-            noise_std = float(noise.sqrt() * y_std)
+            if known:
+                noise_std = float(np.mean(real_se))
+            else:
+                standardize = model.outcome_transform
+                assert isinstance(standardize, Standardize)  # as built by _fit_gp
+                stdvs: torch.Tensor = standardize.stdvs
+                noise = model.likelihood.noise.reshape(-1)[0]
+                noise_std = float(noise.sqrt() * stdvs.reshape(-1)[0])
         return {
             "alpha": grid.squeeze(-1).tolist(),
             "mean": mean.tolist(),
             "std": std.tolist(),
             "noise_std": noise_std,
+            "noise": "known" if known else "inferred",
         }
 
     def _step_seed(self, step: int) -> int:
@@ -502,11 +607,11 @@ class SCBO:
 
     def _propose(self, trials: Sequence[Trial], step: int) -> tuple[float, str, float | None]:
         """Fits the GP and returns (alpha, kind, log-EI value) of the next alpha to evaluate."""
-        X, Y = self._train_data(trials)
+        X, Y, Yvar = self._train_data(trials)
         evaluated = X.squeeze(-1)
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(self._step_seed(step))
-            model = self._fit_gp(X, Y)
+            model = self._fit_gp(X, Y, Yvar)
             acq = LogExpectedImprovement(model, best_f=Y.max())
             bounds = torch.tensor([[0.0], [1.0]], dtype=torch.float64)
             cand, value = optimize_acqf(
@@ -556,7 +661,8 @@ class SCBO:
 
         Raises:
             SearchError: if no evaluation returned a finite score, or the callback returned
-                something other than an :class:`EvalResult` with integer epochs/frames >= 0.
+                something other than an :class:`EvalResult` with integer epochs/frames >= 0 and
+                an se that is NaN/None or a finite number >= 0.
         """
         rec = _Recorder(evaluate)
         for a in self.initial_points:
@@ -571,10 +677,10 @@ class SCBO:
             rec(alpha, kind, value)
             step += 1
         # The record of the final GP (all data), for the plots.
-        X, Y = self._train_data(rec.trials)
+        X, Y, Yvar = self._train_data(rec.trials)
         with torch_threads(self.num_threads), torch.random.fork_rng(devices=[]):
             torch.manual_seed(self._step_seed(step))
-            posterior = self._posterior(self._fit_gp(X, Y))
+            posterior = self._posterior(self._fit_gp(X, Y, Yvar), rec.trials)
         return rec.result(posterior=posterior, overhead_s=overhead)
 
 

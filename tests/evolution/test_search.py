@@ -3,6 +3,7 @@
 import gc
 import json
 import math
+import warnings
 import weakref
 
 import numpy as np
@@ -11,6 +12,7 @@ import torch
 
 import roska.evolution.search as search_module
 from roska.evolution.search import (
+    MIN_NOISE_VARIANCE,
     SCBO,
     AlphaSearch,
     EvalResult,
@@ -21,6 +23,7 @@ from roska.evolution.search import (
     UniformSearch,
     make_search,
 )
+from roska.records import TrialRecord
 
 # --------------------------------------------------------------------------------------------
 # Synthetic objectives
@@ -385,6 +388,7 @@ def test_to_dict_json_without_state():
         "index": 0,
         "kind": "initial",
         "acq_value": None,
+        "se": None,
     }
     assert len(d["posterior"]["mean"]) == 21
     manual = SearchResult(
@@ -396,3 +400,250 @@ def test_to_dict_json_without_state():
     )
     d = json.loads(json.dumps(manual.to_dict(), allow_nan=False))
     assert d["trials"][1]["score"] is None and d["posterior"] is None
+
+
+# --------------------------------------------------------------------------------------------
+# SC-BO with known observation noise (EvalResult.se)
+# --------------------------------------------------------------------------------------------
+
+
+def _table(alphas, scores, ses):
+    """An evaluation callback returning the tabulated score and standard error of each alpha."""
+    data = {a: (y, se) for a, y, se in zip(alphas, scores, ses, strict=True)}
+    return lambda a: EvalResult(score=data[a][0], epochs=1, frames=1, se=data[a][1])
+
+
+def _fitted_models(monkeypatch):
+    """Records every GP SC-BO fits (the last one is the posterior's), in order."""
+    models = []
+    fit = SCBO._fit_gp
+
+    def spy(X, Y, Yvar=None):
+        models.append(fit(X, Y, Yvar))
+        return models[-1]
+
+    monkeypatch.setattr(SCBO, "_fit_gp", staticmethod(spy))
+    return models
+
+
+def _hand_posterior(alphas, scores, ses, grid, lengthscale, constant, outputscale=1.0):
+    """The GP posterior of the latent function, by hand (numpy), in score units.
+
+    Standardise the scores (z = (y - m) / s, s the n-1 sample std), noise variances se^2 / s^2;
+    RBF kernel k(a, b) = outputscale * exp(-(a - b)^2 / (2 l^2)) on alphas in [0, 1] (the
+    Normalize bounds are [0, 1]: the identity); constant prior mean c:
+
+        mean = m + s (c + k_*^T (K + D)^-1 (z - c)),  var = s^2 (k(a, a) - k_*^T (K + D)^-1 k_*)
+    """
+    a, y, g = (np.asarray(v, dtype=np.float64) for v in (alphas, scores, grid))
+    m, s = y.mean(), y.std(ddof=1)
+    z = (y - m) / s
+
+    def k(u, v):
+        return outputscale * np.exp(-((u[:, None] - v[None, :]) ** 2) / (2 * lengthscale**2))
+
+    K = k(a, a) + np.diag(np.asarray(ses, dtype=np.float64) ** 2 / s**2)
+    kg = k(g, a)
+    mean = m + s * (constant + kg @ np.linalg.solve(K, z - constant))
+    var = s**2 * (outputscale - np.einsum("ij,ji->i", kg, np.linalg.solve(K, kg.T)))
+    return mean, np.sqrt(var)
+
+
+WORKED = {"alphas": (0.0, 0.3, 0.6, 1.0), "scores": (0.80, 1.25, 1.10, 0.60),
+          "ses": (0.05, 0.10, 0.08, 0.20)}
+
+
+def test_scbo_known_noise_matches_hand_posterior(monkeypatch):
+    """Worked example: 4 trials with given standard errors, the GP fitted on them only.
+
+    m = 0.9375, s = 0.292617 (sample std of the scores), so the standardised noise variances are
+    se^2 / s^2 = 0.029197, 0.116788, 0.074745, 0.467153. The fit gave (botorch 0.18.1, CPU)
+    lengthscale l = 0.212589 and mean constant c = -0.109461 (no output scale: BoTorch's default
+    kernel is a bare RBF). With these, the posterior on alpha = 0, 0.1, ..., 1 is
+
+        mean 0.806746 0.931691 1.089854 1.208750 1.241537 1.192184 1.092633 0.971296 0.849031
+             0.750843 0.703105
+        std  0.049178 0.097480 0.110306 0.092960 0.111959 0.106442 0.076686 0.130844 0.183209
+             0.180440 0.164303
+
+    e.g. at alpha = 1 (se 0.2, the noisiest) the mean 0.703 is pulled from the score 0.60 toward
+    the prior mean m + s c = 0.905, and its std 0.164 stays below the se 0.2.
+    """
+    models = _fitted_models(monkeypatch)
+    w = WORKED
+    res = SCBO(initial_points=w["alphas"], num_evaluations=4, grid_size=11).run(
+        _table(w["alphas"], w["scores"], w["ses"])
+    )
+    post = res.posterior
+    assert post["noise"] == "known"
+    assert post["noise_std"] == pytest.approx(np.mean(w["ses"]), abs=1e-15)  # mean given SE
+    assert [t.se for t in res.trials] == list(w["ses"])
+    model = models[-1]
+    assert type(model.likelihood).__name__ == "FixedNoiseGaussianLikelihood"
+    s = np.std(w["scores"], ddof=1)
+    np.testing.assert_allclose(
+        model.likelihood.noise.detach().reshape(-1).numpy(), np.square(w["ses"]) / s**2,
+        rtol=1e-12,
+    )
+    covar = model.covar_module
+    outputscale = 1.0
+    if hasattr(covar, "outputscale"):  # a ScaleKernel around the RBF (older BoTorch defaults)
+        outputscale, covar = float(covar.outputscale.detach()), covar.base_kernel
+    assert type(covar).__name__ == "RBFKernel"
+    lengthscale = float(covar.lengthscale.detach())
+    constant = float(model.mean_module.constant.detach())
+    grid = np.linspace(0.0, 1.0, 11)
+    mean, std = _hand_posterior(w["alphas"], w["scores"], w["ses"], grid, lengthscale, constant,
+                                outputscale)
+    np.testing.assert_allclose(post["alpha"], grid, atol=1e-12)
+    np.testing.assert_allclose(post["mean"], mean, atol=1e-6)
+    np.testing.assert_allclose(post["std"], std, atol=1e-6)
+    # the figures of the docstring (hyperparameters from this BoTorch's fit)
+    assert (lengthscale, constant) == pytest.approx((0.212589, -0.109461), abs=1e-4)
+    np.testing.assert_allclose(post["mean"][::5], [0.806746, 1.192184, 0.703105], atol=1e-4)
+    np.testing.assert_allclose(post["std"][::5], [0.049178, 0.106442, 0.164303], atol=1e-4)
+
+
+def test_scbo_known_noise_is_botorchs_fixed_noise_gp(monkeypatch):
+    """The same data given to BoTorch's fixed-noise SingleTaskGP directly, with the fitted
+    hyperparameters loaded into it, gives SC-BO's posterior."""
+    from botorch.models import SingleTaskGP
+    from botorch.models.transforms import Normalize, Standardize
+
+    models = _fitted_models(monkeypatch)
+    w = WORKED
+    res = SCBO(initial_points=w["alphas"], num_evaluations=4, grid_size=11).run(
+        _table(w["alphas"], w["scores"], w["ses"])
+    )
+    X = torch.tensor(w["alphas"], dtype=torch.float64).unsqueeze(-1)
+    Y = torch.tensor(w["scores"], dtype=torch.float64).unsqueeze(-1)
+    Yvar = torch.tensor(w["ses"], dtype=torch.float64).square().unsqueeze(-1)
+    bounds = torch.tensor([[0.0], [1.0]], dtype=torch.float64)
+    gp = SingleTaskGP(X, Y, train_Yvar=Yvar, input_transform=Normalize(d=1, bounds=bounds),
+                      outcome_transform=Standardize(m=1))
+    gp.load_state_dict(models[-1].state_dict())
+    gp.eval()
+    with torch.no_grad():
+        p = gp.posterior(torch.linspace(0, 1, 11, dtype=torch.float64).unsqueeze(-1))
+    np.testing.assert_allclose(res.posterior["mean"], p.mean.reshape(-1).numpy(), atol=1e-12)
+    np.testing.assert_allclose(res.posterior["std"], p.variance.sqrt().reshape(-1).numpy(),
+                               atol=1e-12)
+
+
+def test_scbo_known_noise_deterministic():
+    f, _ = objective(3)
+    r = np.random.default_rng(5)
+    ses = {}
+
+    def evaluate(alpha):  # se drawn once per alpha, the score noise at that se
+        se = ses.setdefault(alpha, float(r.uniform(0.02, 0.1)))
+        return EvalResult(score=f(alpha) + se * float(r.standard_normal()), epochs=1, frames=1,
+                          se=se)
+
+    torch.manual_seed(123)
+    rng_before = torch.get_rng_state()
+    a = SCBO(seed=7, **SMALL).run(evaluate)
+    assert torch.equal(torch.get_rng_state(), rng_before)
+    r, ses = np.random.default_rng(5), {}
+    b = SCBO(seed=7, **SMALL).run(evaluate)
+    assert a.posterior["noise"] == "known"
+    assert all(math.isfinite(t.se) for t in a.trials)
+    assert [t.kind for t in a.trials].count("initial") == 3 and len(a.trials) == 6
+    assert a.trials == b.trials and a.posterior == b.posterior
+    assert (a.best_alpha, a.best_score) == (b.best_alpha, b.best_score)
+
+
+def test_scbo_large_se_is_not_interpolated():
+    """A spike (3.0 among scores ~1) with se 10 barely moves the posterior; with se 0.01 the
+    posterior passes through it. Measured posterior mean at alpha = 0.5: 1.111 (se 10), 2.9998
+    (se 0.01), 1.055 for the GP without that trial; std 0.043 and 0.010."""
+    alphas, scores = (0.0, 0.25, 0.5, 0.75, 1.0), (1.0, 1.1, 3.0, 1.1, 1.0)
+
+    def mid(se_mid):
+        res = SCBO(initial_points=alphas, num_evaluations=5, grid_size=5).run(
+            _table(alphas, scores, (0.05, 0.05, se_mid, 0.05, 0.05))
+        )
+        return res.posterior["mean"][2], res.posterior["std"][2]
+
+    loose, sure = mid(10.0), mid(0.01)
+    without = SCBO(initial_points=(0.0, 0.25, 0.75, 1.0), num_evaluations=4, grid_size=5).run(
+        _table((0.0, 0.25, 0.75, 1.0), (1.0, 1.1, 1.1, 1.0), (0.05,) * 4)
+    ).posterior["mean"][2]
+    assert abs(sure[0] - 3.0) < 0.01 and sure[1] < 0.02
+    assert abs(loose[0] - 3.0) > 1.5  # not through the point...
+    assert abs(loose[0] - without) < 0.1  # ...but where the other trials put it
+    assert loose[1] > 2 * sure[1]
+
+
+def test_scbo_unknown_se_keeps_inferred_noise():
+    """One finite score without an se: the GP infers the noise, and the trials and posterior are
+    exactly those of a search without any se."""
+    f, _ = objective(3)
+
+    def with_se(evaluate, unknown_at):
+        def wrapped(alpha):
+            res = evaluate(alpha)
+            res.se = math.nan if alpha == unknown_at else 0.05
+            return res
+
+        return wrapped
+
+    plain = SCBO(seed=7, **SMALL).run(noisy(f, 0.05, seed=1))
+    mixed = SCBO(seed=7, **SMALL).run(with_se(noisy(f, 0.05, seed=1), unknown_at=0.5))
+    assert mixed.posterior == plain.posterior and plain.posterior["noise"] == "inferred"
+    assert [(t.alpha, t.score, t.acq_value) for t in mixed.trials] == [
+        (t.alpha, t.score, t.acq_value) for t in plain.trials
+    ]
+    assert math.isnan(mixed.trials[1].se) and mixed.trials[0].se == 0.05
+    assert all(math.isnan(t.se) for t in plain.trials)
+
+
+def test_train_data_known_noise_penalty_and_floor():
+    trials = [
+        Trial(0.0, 1.0, 1, 1, se=0.1),
+        Trial(0.5, math.nan, 1, 1, se=math.nan),  # diverged: its se is not looked at
+        Trial(0.7, 2.0, 1, 1, se=0.0),  # exact: floored
+        Trial(1.0, -math.inf, 1, 1, se=0.001),
+        Trial(0.9, 1.5, 1, 1, se=0.3),
+    ]
+    X, Y, Yvar = SCBO._train_data(trials)
+    assert X.reshape(-1).tolist() == [0.0, 0.5, 0.7, 1.0, 0.9]
+    assert Y.reshape(-1).tolist() == [1.0, 1.0, 2.0, 1.0, 1.5]  # penalty: lowest finite score
+    assert Yvar is not None
+    np.testing.assert_allclose(Yvar.reshape(-1).numpy(),
+                               [0.01, 0.09, MIN_NOISE_VARIANCE, 0.09, 0.09], rtol=1e-12)
+    assert SCBO._train_data([*trials[:4], Trial(0.9, 1.5, 1, 1)])[2] is None
+    # a search with an exact score: no warning, a finite posterior, the known noise reported
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = SCBO(initial_points=(0.0, 0.5, 1.0), num_evaluations=4, grid_size=11).run(
+            lambda a: EvalResult(score=0.0, epochs=1, frames=1, se=0.0)
+        )
+    assert res.posterior["noise"] == "known" and res.posterior["noise_std"] == 0.0
+    assert np.isfinite(res.posterior["mean"]).all() and np.isfinite(res.posterior["std"]).all()
+
+
+@pytest.mark.parametrize("se, match", [(-0.1, "se=-0.1"), (math.inf, "se=inf"), ("x", "se='x'"),
+                                       (True, "se=True")])
+def test_bad_se(se, match):
+    with pytest.raises(SearchError, match=match):
+        FixedAlpha(0.5).run(lambda a: EvalResult(score=1.0, epochs=1, frames=1, se=se))
+
+
+def test_se_none_is_unknown():
+    res = FixedAlpha(0.5).run(lambda a: EvalResult(score=1.0, epochs=1, frames=1, se=None))
+    assert math.isnan(res.trials[0].se)
+
+
+def test_trial_record_se_json():
+    old = {"alpha": 0.5, "score": 1.0, "epochs": 2, "frames": 3, "index": 1, "kind": "grid",
+           "acq_value": -2.0}  # written before the se field
+    t = TrialRecord.from_json(old)
+    assert math.isnan(t.se) and (t.alpha, t.kind, t.acq_value) == (0.5, "grid", -2.0)
+    assert json.loads(json.dumps(t.to_json(), allow_nan=False))["se"] is None
+    given = TrialRecord(0.25, 1.5, 4, 5, 2, "acquisition", -1.0, se=0.125)
+    data = json.loads(json.dumps(given.to_json(), allow_nan=False))
+    assert data["se"] == 0.125 and TrialRecord.from_json(data) == given
+    res = SearchResult(0.25, 1.5, None, [given, t])
+    d = json.loads(json.dumps(res.to_dict(), allow_nan=False))
+    assert [x["se"] for x in d["trials"]] == [0.125, None]
