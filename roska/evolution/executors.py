@@ -199,6 +199,13 @@ class RayExecutor:
 
     def _stop_stalled(self, pending: dict[Any, int], jobs: Sequence[TrainJob],
                       stalled: dict[Any, str]) -> None:
+        """Cancel the pending tasks that break the stall rule (:meth:`WorkerLimits.stalled`).
+
+        Args:
+            pending: the tasks still running, with their jobs' indices.
+            jobs: the jobs of this ``map``.
+            stalled: the failure reason of each task stopped so far (added to).
+        """
         try:
             idle, epoch_s = self._ray.get(
                 self._beats.poll.remote([jobs[i].key for i in pending.values()]), timeout=30)

@@ -141,7 +141,16 @@ def section_mts(runs: Sequence[Run], groups: Groups) -> list[str]:
 
 
 def section_paired(runs: Sequence[Run], groups: Groups) -> list[str]:
-    """Per task: each method minus a reference row, paired by seed, with its 95% t-interval."""
+    """Per task: each method minus a reference row, paired by seed, with its 95% t-interval.
+
+    Args:
+        runs: the runs.
+        groups: ``runs`` by ``(task, method, scale)``.
+
+    Returns:
+        The section's lines: a row per task, scale and (method, reference) pair, a cell per
+        score (:func:`~roska.report.tables.paired_difference`).
+    """
     lines = [
         "## Paired differences",
         "",
@@ -395,7 +404,16 @@ def section_learning(runs: Sequence[Run], out: Path) -> list[str]:
 
 # -- alpha searches --------------------------------------------------------------------------
 def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
-    """The alpha trials and GP posterior of every evolved candidate, one PNG per run and batch."""
+    """The alpha trials and GP posterior of every evolved candidate, one PNG per run and batch.
+
+    Args:
+        runs: the runs (co-evolution runs' ``rounds.json`` are read).
+        out: the folder the PNGs go to.
+
+    Returns:
+        The section's lines: per run and batch with a search, its figure (when a candidate
+        tried more than one alpha) and a table of its candidates' searches.
+    """
     lines = [
         "## Fusion-ratio searches",
         "",

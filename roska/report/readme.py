@@ -130,7 +130,18 @@ def _score_table(
 def _paired_block(
     groups: Groups, sub: Sequence[Run], scale: str
 ) -> tuple[list[str], list[str]]:
-    """The paired-differences table and the findings bullets of one scale."""
+    """The paired-differences table and the findings bullets of one scale.
+
+    Args:
+        groups: the runs by ``(task, method, scale)``.
+        sub: the runs of this scale.
+        scale: the scale.
+
+    Returns:
+        ``(table lines, findings)``: a row per task and :func:`comparisons` pair, each score's
+        :func:`~roska.report.tables.paired_difference` and :func:`verdict`; no table and one
+        sentence when nothing is compared.
+    """
     rows: list[list[str]] = []
     findings: list[str] = []
     for t in order_tasks({r.task for r in sub}):
