@@ -43,6 +43,7 @@ import random
 import time
 from collections.abc import Callable, Mapping
 from typing import Any
+from urllib.parse import urlsplit
 
 import litellm
 
@@ -75,8 +76,6 @@ def is_local_base(api_base: str | None) -> bool:
     """
     if not api_base:
         return False
-    from urllib.parse import urlsplit
-
     text = api_base if "://" in api_base else f"http://{api_base}"
     try:
         host = (urlsplit(text).hostname or "").lower()
