@@ -62,6 +62,7 @@ $(VENV)/.bench: $(VENV)/.installed benchmarks/requirements.txt
 bench: $(VENV)/.bench
 	$(PY) benchmarks/env_throughput.py
 	$(PY) benchmarks/ppo_throughput.py
+	$(PY) benchmarks/train_config_throughput.py
 	$(PY) benchmarks/update_threads.py
 	$(PY) benchmarks/coevolution_overhead.py --scale small --override scale.rounds=2 --override scale.samples=3
 	$(PY) benchmarks/checkpoint_cost.py --task humanoid
