@@ -30,7 +30,18 @@ from roska.records import (
 )
 from roska.report import best_so_far_curve, build_report, find_runs, load_run
 from roska.report.__main__ import main as report_main
-from roska.report.tables import fmt_mean_ci, fmt_mean_std, mean_ci, mean_std, paired_differences
+from roska.report.tables import (
+    fmt_diff,
+    fmt_mean_ci,
+    fmt_mean_std,
+    fmt_p,
+    holm,
+    holm_verdict,
+    mean_ci,
+    mean_std,
+    paired_differences,
+    paired_t_p,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 FPE = 512
@@ -251,15 +262,33 @@ def test_report_tables_hns_diffs_and_plots(sweep, tmp_path):
     assert "| roska | 5.00 ± 0.00 (n=2, anecdotal) |" in mts
     ev = md[md.index("### held-out evaluation, scale=smoke"):md.index("## Paired")]
     assert "| eureka | 2.50 ± 12.71 (n=2, anecdotal) |" in ev and "| human | — |" in ev
-    # paired by seed: roska - eureka = (5 - 2, 5 - 4) in MTS, (4 - 1.5, 4 - 3.5) in evaluation
-    assert "| ant | smoke | roska − eureka | 2.00 ± 12.71 (n=2, anecdotal) | " \
-        "1.50 ± 12.71 (n=2, anecdotal) |" in md
+    # the final window: the last ceil(10 %) epochs of the best batch's winner and its
+    # extension; eureka: ramp(25, m)'s last 3 = m (23 + 24 + 25) / 75 = 0.96 m for m = 2, 4;
+    # roska: batch 1's winner (10 epochs) + its 20-epoch ramp to 5: the last 3 of 30 epochs,
+    # 5 (18 + 19 + 20) / 60 = 4.75; human: the last 1 of 4 epochs, its MTS
+    fw = md[md.index("### final window, scale=smoke"):md.index("### held-out evaluation")]
+    assert "| eureka | 2.88 ± 12.20 (n=2, anecdotal) |" in fw  # std 0.96 sqrt(2), t 12.706
+    assert "| roska | 4.75 ± 0.00 (n=2, anecdotal) |" in fw
+    assert "| human | 2.00 ± 12.71 (n=2, anecdotal) |" in fw
+    # paired by seed: roska - eureka = (5 - 2, 5 - 4) in MTS, (4 - 1.5, 4 - 3.5) in evaluation;
+    # df = 1 (Cauchy): p = 1 - 2 atan(|t|) / pi; MTS t = 2 / 1: p = 0.295; evaluation t = 1.5:
+    # p = 0.374. The MTS family (human, sparse, roska − eureka): p = 0 (differences -1, -1),
+    # 0.205 (t = 3), 0.295 -> Holm 0, 2 x 0.205 = 0.410, max(0.410, 0.295) = 0.410; the
+    # evaluation family is roska's alone (no other row evaluated): Holm = p
+    assert ("| ant | roska − eureka | +2.00 ± 12.71 (n=2, anecdotal) | 0.295 | 0.410 | "
+            "no difference resolved | +1.50 ± 12.71 (n=2, anecdotal) | 0.374 | 0.374 | "
+            "no difference resolved |") in md
+    assert "| ant | sparse − eureka | -3.00 ± 12.71 (n=2, anecdotal) | 0.205 | 0.410 |" in md
+    assert "over this table's 3 comparisons" in md
     # Table 3: TTS ratio to Eureka's mean TTS, sequential epochs, MTS and evaluation
     assert "| ant | roska | 2 | 89 | 45,568 | 0.89 | 69 | 5.00 ± 0.00 | 4.00 ± 0.00 |" in md
     assert "| ant | eureka | 2 | 100 | 51,200 | 1.00 | 25 | 3.00 ± 12.71 | 2.50 ± 12.71 |" in md
-    # HNS of the mean MTS: roska (5 - 0) / |2 - 0| = 2.5, eureka 1.5
+    # HNS: human − sparse is 1 and 3 on the two seeds, 2.00 ± 12.71, an interval holding 0
     hns = md[md.index("## HNS"):md.index("## Best score")]
-    assert "| roska | 2.50 |" in hns and "| eureka | 1.50 |" in hns and "| human | 1.00 |" in hns
+    assert "| roska | undefined |" in hns and "| human | undefined |" in hns
+    assert ("ant (scale=smoke): HNS undefined: human − sparse MTS, paired by seed, is +2.00 ± "
+            "12.71 (n=2, anecdotal), an interval that includes 0") in hns
+    assert not (out / "hns.png").exists()
     # reward diff between the two best rewards (found in the moved run dir)
     assert "```diff" in md and "-    w = 1.5" in md and "+    w = 2.0" in md
     # the outcome table names the failed candidate with the first line of its error
@@ -268,7 +297,7 @@ def test_report_tables_hns_diffs_and_plots(sweep, tmp_path):
     assert "ant_roska_smoke_s1" in md and "1,000 + 500" in md and "$0.0123" in md
     assert "ant_roska_smoke_seed2_0`: no `summary.json`" in md
     assert "Notes on the records" not in md
-    for name in ("hns.png", "curves_ant.png", "alpha_ant_roska_smoke_s0_b01.png",
+    for name in ("curves_ant.png", "alpha_ant_roska_smoke_s0_b01.png",
                  "alpha_ant_roska_smoke_s1_b01.png"):
         assert _is_png(out / name), name
         assert f"]({name})" in md
@@ -496,15 +525,43 @@ def cpu(tmp_path):
     return cpu
 
 
-def test_verdicts_and_signed_differences():
-    from roska.report.readme import fmt_diff, verdict
+def test_holm_adjustment_against_a_worked_example():
+    # m = 4, sorted: 0.005 x 4 = 0.02, 0.01 x 3 = 0.03, 0.03 x 2 = 0.06, 0.04 x 1 = 0.04;
+    # the running maximum: 0.02, 0.03, 0.06, 0.06; back in the input's order
+    assert holm([0.01, 0.04, 0.03, 0.005]) == pytest.approx([0.03, 0.06, 0.06, 0.02])
+    # capped at 1; a missing test (NaN) is not counted in m: m = 2 here
+    assert holm([0.6, 0.7]) == [1.0, 1.0]
+    adjusted = holm([0.02, float("nan"), 0.04])
+    assert adjusted[0] == pytest.approx(0.04) and math.isnan(adjusted[1])
+    assert adjusted[2] == pytest.approx(0.04)
+    assert holm([]) == [] and holm([0.03]) == [0.03]
 
-    assert verdict(*mean_ci([0.5, 0.5, 0.5])) == "ROSKA higher"
-    assert verdict(*mean_ci([-1.0, -1.2, -0.8])) == "ROSKA lower"
-    assert verdict(*mean_ci([-1.0, 1.0, 0.0])) == "not distinguishable"
-    assert verdict(*mean_ci([0.0, 0.0])) == "not distinguishable"  # [0, 0] holds 0
-    assert verdict(*mean_ci([2.0])) == "one seed, no interval"
-    assert verdict(*mean_ci([])) == "no paired seeds"
+
+def test_paired_t_test_p_values_by_hand():
+    # df = 1 (Cauchy): p = 1 - 2 atan(|t|) / pi; differences 3, 1: t = 2 / (sqrt(2) / sqrt(2))
+    assert paired_t_p([3.0, 1.0]) == pytest.approx(1 - 2 * math.atan(2.0) / math.pi)
+    # df = 2: p = 1 - |t| / sqrt(t^2 + 2); differences 0.5, 0.5, 3: t = 1.3333 / 0.8333 = 1.6
+    assert paired_t_p([0.5, 0.5, 3.0]) == pytest.approx(1 - 1.6 / math.sqrt(1.6**2 + 2))
+    assert fmt_p(paired_t_p([0.5, 0.5, 3.0])) == "0.251"
+    # p < 0.05 exactly where the 95% interval excludes 0 (same t, same df)
+    for diffs in ([0.9, 1.8, 2.7], [0.5, 0.6, 0.4], [-1.0, 1.0, 0.0]):
+        mean, half, _ = mean_ci(diffs)
+        assert (paired_t_p(diffs) < 0.05) == (abs(mean) > half)
+    assert paired_t_p([0.5, 0.5]) == 0.0 and paired_t_p([0.0, 0.0]) == 1.0  # no spread
+    assert math.isnan(paired_t_p([2.0])) and fmt_p(float("nan")) == "—"
+    assert fmt_p(0.0001) == "< 0.001"
+
+
+def test_verdicts_follow_the_holm_adjusted_p_and_differences_are_signed():
+    from roska.report.tables import Paired
+
+    assert holm_verdict(Paired(0.5, 0.1, 3, 0.001), 0.004) == "ROSKA higher"
+    assert holm_verdict(Paired(-1.0, 0.2, 3, 0.001), 0.01, "roska_frozen") == "roska_frozen lower"
+    # unadjusted p 0.02 (the interval excludes 0), adjusted 0.3: nothing resolved
+    assert holm_verdict(Paired(0.32, 0.2, 3, 0.02), 0.3) == "no difference resolved"
+    assert holm_verdict(Paired(2.0, math.nan, 1, math.nan), math.nan) == "one seed, no test"
+    assert holm_verdict(Paired(math.nan, math.nan, 0, math.nan), math.nan) == "no paired seeds"
+    assert fmt_diff(-1e-17, 0.66, 3) == "0.00 ± 0.66 (n=3)"  # a rounding error has no sign
     assert fmt_diff(*mean_ci([0.5, 0.5, 0.5])) == "+0.50 ± 0.00 (n=3)"
     assert fmt_diff(*mean_ci([-1.0, 1.0, 0.0])) == "0.00 ± 2.48 (n=3)"
     assert fmt_diff(*mean_ci([-0.25])) == "-0.25 (n=1, anecdotal)"
@@ -516,35 +573,54 @@ def test_results_section_numbers_tables_and_figures(cpu, tmp_path):
     res = (out / "results.md").read_text()
     # Table 1: tasks as columns (MTS, evaluation), every method a row, mean ± 95% t-CI (n)
     t1 = res[res.index("#### Table 1"):res.index("#### Paired")]
-    assert "| method | ant MTS | ant held-out evaluation | humanoid MTS | " in t1
-    assert "| roska | 2.00 ± 2.48 (n=3) | 2.00 ± 2.48 (n=3) | 2.00 (n=1, anecdotal) | —" in t1
-    assert "| sparse_seq(epochs=sequential) | 0.20 ± 0.25 (n=3) | 0.00 ± 0.00 (n=3) | — |" in t1
-    # paired: roska − eureka MTS +0.5 on every seed (excludes 0), evaluation -1, +1, 0
-    assert ("| ant | roska − eureka | +0.50 ± 0.00 (n=3) | ROSKA higher | 0.00 ± 2.48 (n=3) "
-            "| not distinguishable |") in res
-    assert ("| ant | roska − roska_frozen | 0.00 ± 0.00 (n=3) | not distinguishable | — "
-            "| no paired seeds |") in res
+    # the final window: ant roska ramps 40 epochs to m = 1, 2, 3: its last 4 epochs,
+    # m (37 + 38 + 39 + 40) / 160 = 0.9625 m, mean 1.925, half-width 0.9625 x 2.48; a ramp of
+    # 8 or 2 epochs: its last epoch (ceil(0.8) = ceil(0.2) = 1), the MTS
+    assert ("| method | ant MTS | ant final window | ant held-out evaluation | humanoid MTS | "
+            "humanoid final window | ") in t1
+    assert ("| roska | 2.00 ± 2.48 (n=3) | 1.93 ± 2.39 (n=3) | 2.00 ± 2.48 (n=3) | "
+            "2.00 (n=1, anecdotal) | 2.00 (n=1, anecdotal) | —") in t1
+    assert ("| sparse_seq(epochs=sequential) | 0.20 ± 0.25 (n=3) | 0.20 ± 0.25 (n=3) | "
+            "0.00 ± 0.00 (n=3) | — |") in t1
+    # paired: roska − eureka MTS +0.5 on every seed (no spread: p = 0), evaluation -1, +1, 0
+    # (p = 1). The MTS column's family: p = 0 (roska − eureka, − roska_fixed(alpha=1),
+    # roska_frozen − eureka), 0.074 (− sparse_seq: 0.9, 1.8, 2.7, t = 2 sqrt(3), df 2:
+    # 1 - sqrt(12 / 14)), 1, 1 (no differences): m = 6, Holm 0, 0, 0, 3 x 0.074 = 0.223, 1, 1;
+    # the evaluation column's: 1 and 0.074 (− sparse_seq: 1, 2, 3): 2 x 0.074 = 0.148, 1
+    assert ("| ant | roska − eureka | +0.50 ± 0.00 (n=3) | < 0.001 | < 0.001 | ROSKA higher "
+            "| 0.00 ± 2.48 (n=3) | 1.000 | 1.000 | no difference resolved |") in res
+    assert ("| ant | roska − roska_frozen | 0.00 ± 0.00 (n=3) | 1.000 | 1.000 | no difference "
+            "resolved | — | — | — | no paired seeds |") in res
     # every fixed ratio, by its alpha (roska 1, 2 on seeds 0, 1; alpha 0: 1, 2; alpha 1: 2, 3),
     # before the matched baselines
-    assert ("| ant | roska − roska_fixed(alpha=0) | 0.00 ± 0.00 (n=2, anecdotal) "
-            "| not distinguishable | — | no paired seeds |") in res
-    assert "| ant | roska − roska_fixed(alpha=1) | -1.00 ± 0.00 (n=2, anecdotal) | ROSKA lower |" in res
-    assert "| ant | roska − roska_fixed(alpha=0.5) | +0.75 (n=1, anecdotal) | one seed" in res
+    assert ("| ant | roska − roska_fixed(alpha=0) | 0.00 ± 0.00 (n=2, anecdotal) | 1.000 | "
+            "1.000 | no difference resolved | — | — | — | no paired seeds |") in res
+    assert ("| ant | roska − roska_fixed(alpha=1) | -1.00 ± 0.00 (n=2, anecdotal) | < 0.001 | "
+            "< 0.001 | ROSKA lower |") in res
+    assert ("| ant | roska − roska_fixed(alpha=0.5) | +0.75 (n=1, anecdotal) | — | — | one "
+            "seed, no test") in res
     order = [r.split(" | ")[1] for r in res.splitlines() if r.startswith("| ant | roska −")]
     assert order == ["roska − eureka", "roska − roska_frozen", "roska − roska_fixed(alpha=0)",
                      "roska − roska_fixed(alpha=0.5)", "roska − roska_fixed(alpha=1)",
                      "roska − sparse_seq(epochs=sequential)"]
-    assert "| ant | roska − sparse_seq(epochs=sequential) | +1.80 ± 2.24 (n=3) | " in res
-    assert "| humanoid | roska − eureka | +1.00 (n=1, anecdotal) | one seed, no interval |" in res
+    assert ("| ant | roska − sparse_seq(epochs=sequential) | +1.80 ± 2.24 (n=3) | 0.074 | "
+            "0.223 | no difference resolved | +2.00 ± 2.48 (n=3) | 0.074 | 0.148 | no "
+            "difference resolved |") in res
+    assert ("| humanoid | roska − eureka | +1.00 (n=1, anecdotal) | — | — | one seed, "
+            "no test |") in res
     # the control against Eureka: roska_frozen's MTS is roska's, 0.5 above Eureka's each seed
-    assert ("| ant | roska_frozen − eureka | +0.50 ± 0.00 (n=3) | roska_frozen higher | — "
-            "| no paired seeds |") in res
+    assert ("| ant | roska_frozen − eureka | +0.50 ± 0.00 (n=3) | < 0.001 | < 0.001 | "
+            "roska_frozen higher | — | — | — | no paired seeds |") in res
     assert "humanoid | roska_frozen − eureka" not in res  # no roska_frozen run there
+    # the families and the primary endpoint are named
+    assert "Holm's step-down over this table's 8 comparisons, each score column" in res
+    assert "The **primary endpoint** is the held-out test of the kept policy" in res
     # findings, in words, with their numbers (no-difference outcomes included)
-    assert ("- ant: ROSKA − Eureka MTS +0.50 ± 0.00 (n=3): ROSKA higher; held-out evaluation "
-            "0.00 ± 2.48 (n=3): not distinguishable.") in res
-    assert ("- ant: ROSKA − roska_frozen MTS 0.00 ± 0.00 (n=3): not distinguishable; "
-            "held-out evaluation: no paired seeds.") in res
+    assert ("- ant: ROSKA − Eureka MTS +0.50 ± 0.00 (n=3), p (Holm) < 0.001: ROSKA higher; "
+            "held-out evaluation 0.00 ± 2.48 (n=3), p (Holm) 1.000: no difference "
+            "resolved.") in res
+    assert ("- ant: ROSKA − roska_frozen MTS 0.00 ± 0.00 (n=3), p (Holm) 1.000: no difference "
+            "resolved; held-out evaluation: no paired seeds.") in res
     # Table 2: fixed alphas are separate rows (the unlabelled one by its config), then SC-BO
     t2 = res[res.index("#### Table 2"):res.index("#### HNS")]
     rows = [line.split(" | ")[0] for line in t2.splitlines() if line.startswith("| roska")]
@@ -704,6 +780,93 @@ def test_readme_section_rewrite_and_check(cpu, tmp_path, capsys, no_figures):
     assert report_main([*args, "--check", str(readme)]) == 1
     out = capsys.readouterr().out
     assert "--- README.md (as it is)" in out and "+++ README.md (from the records)" in out
-    assert "-| ant | roska − eureka | +0.50 ± 0.00 (n=3) | ROSKA higher |" in out
-    assert "+| ant | roska − eureka | +1.33 ± 3.59 (n=3) | not distinguishable |" in out
+    assert ("-| ant | roska − eureka | +0.50 ± 0.00 (n=3) | < 0.001 | < 0.001 | "
+            "ROSKA higher |") in out
+    # 0.5, 0.5, 3: p = 0.251; with roska_frozen − eureka's (the same differences) and
+    # − sparse_seq's 0.074, − roska_fixed(alpha=1)'s 0 in the family of 6: 4 x 0.251 > 1
+    assert ("+| ant | roska − eureka | +1.33 ± 3.59 (n=3) | 0.251 | 1.000 | no difference "
+            "resolved |") in out
     assert readme.read_text() == text  # --check writes nothing into the README
+
+
+def test_final_window_of_the_kept_policys_last_phase_by_hand(tmp_path):
+    from roska.report.runs import last_phase_records
+
+    d = _roska(tmp_path / "r", 0)
+    run = load_run(d)
+    # the best batch (1): its winner k0's 10 records (5-epoch best trial + 5 post), then the
+    # extension's 20 (ramp to 5.0): 30 epochs, the last ceil(3.0) = 3 of them:
+    # 5.0 x (18 + 19 + 20) / 20 / 3 = 4.75
+    recs = last_phase_records(run)
+    assert len(recs) == 30 and recs[-1]["task_score"] == pytest.approx(5.0)
+    assert run.final_window == pytest.approx(4.75)
+    # a summary that records it is read as it is
+    s = Summary.load(d / "summary.json")
+    s.final_window = 1.25
+    s.save(d / "summary.json")
+    assert load_run(d).final_window == 1.25
+    # records from before it, kept state = the best one: not reconstructed (NaN)
+    s.final_window, s.keep = float("nan"), "best"
+    s.save(d / "summary.json")
+    assert math.isnan(load_run(d).final_window)
+    # an extension that failed adds no records (the winner's own are the phase): its last
+    # ceil(1.0) = 1 epoch, ramp(5, 4.0)'s last, 4.0
+    s.keep = "last"
+    s.save(d / "summary.json")
+    ext = JobResult.load(d / "jobs" / "b01_winner" / "result.json")
+    ext.status = "train_failed"
+    ext.save(d / "jobs" / "b01_winner" / "result.json")
+    assert load_run(d).final_window == pytest.approx(4.0)
+
+
+def test_hns_is_undefined_where_human_minus_sparse_is_not_resolved_from_zero(tmp_path):
+    cpu = tmp_path / "cpu"
+    # human − sparse: -0.1, +0.3, -0.2: mean 0.00, std 0.26, half-width 4.303 x 0.26 / sqrt 3
+    for seed, (h, sp) in enumerate(((1.0, 1.1), (1.2, 0.9), (0.8, 1.0))):
+        _cpu_run(cpu, "human", seed, h)
+        _cpu_run(cpu, "sparse", seed, sp)
+        _cpu_run(cpu, "roska", seed, 3.0, co=True)
+    # humanoid: human − sparse 1.0, 1.1, 0.9: 1.00 ± 0.25, resolved: roska (3 - 1) / |2 - 1|
+    for seed, h in enumerate((2.0, 2.1, 1.9)):
+        _cpu_run(cpu, "human", seed, h, task="humanoid")
+        _cpu_run(cpu, "sparse", seed, 1.0, task="humanoid")
+        _cpu_run(cpu, "roska", seed, 3.0, task="humanoid", co=True)
+    out = tmp_path / "rep"
+    md = build_report([cpu], out).read_text()
+    res = (out / "results.md").read_text()
+    for text in (md[md.index("## HNS"):], res[res.index("#### HNS"):]):
+        assert "| method | ant | humanoid |" in text
+        assert "| roska | undefined | 2.00 |" in text and "| human | undefined | 1.00 |" in text
+        assert ("ant (scale=smoke): HNS undefined: human − sparse MTS, paired by seed, is "
+                "0.00 ± 0.66 (n=3), an interval that includes 0: the denominator "
+                "|MTS_human − MTS_sparse| is not resolved from zero (mean MTS 1.00 human, "
+                "1.00 sparse)") in text
+        assert "humanoid (scale=smoke): HNS undefined" not in text
+    assert _is_png(out / "hns.png")  # humanoid's bars
+
+
+def test_the_alphas_chosen_per_batch_winner_mean_and_candidate_range(tmp_path):
+    root = tmp_path / "r"
+    for seed, (win, other) in enumerate(((0.6, 0.9), (0.8, 0.3))):
+        run = _CoRun(root, "roska", seed)
+        run.batch(0, [(0, 1.0, _records(_ramp(10, 1.0)), 10, None)])
+        s_win, s_other = _search(3.5, gp=True), _search(3.0, gp=True)
+        s_win["best_alpha"], s_other["best_alpha"] = win, other
+        run.batch(1, [(0, 2.0, _records(_ramp(10, 3.5)), 15, s_win),
+                      (1, 2.5, _records(_ramp(10, 3.0)), 15, s_other)])
+        run.finish(40, eval_score=3.0, sequential=20)
+    fixed = _CoRun(root, "roska_fixed", 0)
+    fixed.batch(0, [(0, 1.0, _records(_ramp(10, 1.0)), 10, None)])
+    one = _search(2.5, gp=False)
+    one["trials"] = [dict(one["trials"][0], alpha=1.0, score=2.5, kind="fixed")]
+    one.update(best_alpha=1.0, total_epochs=5, total_frames=5 * FPE)
+    fixed.batch(1, [(0, 2.0, _records(_ramp(10, 2.5)), 10, one)])
+    fixed.finish(20, eval_score=2.0, sequential=20)
+    out = tmp_path / "rep"
+    md = build_report([root], out).read_text()
+    res = (out / "results.md").read_text()
+    # winners 0.6 and 0.8: mean 0.70; every candidate of batch 1: 0.3 ... 0.9
+    for text in (md, res):
+        assert "| task | method | n | batch 1 | all batches |" in text
+        assert "| ant | roska | 2 | 0.70 (0.30–0.90) | 0.70 (0.30–0.90) |" in text
+        assert "One alpha per candidate, not tabulated: ant roska_fixed." in text

@@ -11,19 +11,23 @@ it is searched recursively, and directories that look like runs but have no ``su
 (killed or still running) are skipped with a note. The report goes to ``DIR/report.md``
 (default ``./report/``), its PNGs next to it, and the path of the markdown file is printed. It
 holds: the runs included (path, task, method, scale, seed, MTS, TTS, wall time, LLM tokens and
-cost) and what in their records does not add up; Table 1 (MTS and held-out evaluation, mean ±
-95% t-interval over seeds, per scale); paired differences against Eureka and roska_frozen;
-Table 3 (TTS epochs and frames and their ratio to Eureka's); the HNS of Eq. 11 from mean MTS
-(``hns.png``, where human and sparse runs exist); each method's MTS and evaluation against its
-TTS and sequential epochs (``budget_<task>_<scale>.png``, the matched baselines); the best-so-far
-score against cumulative epochs of every run, co-evolution runs and single-policy baselines
+cost) and what in their records does not add up; Table 1 (MTS, the final window: the mean
+task score of the kept policy's last 10 % of epochs, and the held-out evaluation, mean ± 95%
+t-interval over seeds, per scale); paired differences against Eureka and roska_frozen, each
+with its paired t-test and the p-value Holm-adjusted over its table's column; Table 3 (TTS
+epochs and frames and their ratio to Eureka's); the HNS of Eq. 11 from mean MTS (``hns.png``,
+where human and sparse runs exist; ``undefined`` where human − sparse is not resolved from
+zero); each method's MTS and evaluation against its TTS and sequential epochs
+(``budget_<task>_<scale>.png``, the matched baselines); the best-so-far score against
+cumulative epochs of every run, co-evolution runs and single-policy baselines
 (``curves_<task>.png``, Fig. 5); each evolved candidate's alpha trials with the GP posterior
-(``alpha_<run>_b<NN>.png``); and per co-evolution run the batch outcomes and the diffs between
-consecutive best rewards.
+(``alpha_<run>_b<NN>.png``) and the alphas chosen per batch; and per co-evolution run the
+batch outcomes and the diffs between consecutive best rewards.
 
 ``DIR/results.md`` is the README's compact results section (:mod:`roska.report.readme`), a pure
-function of the records: Table 1, ROSKA's paired differences with a verdict (against Eureka,
-roska_frozen and each matched baseline), Table 2 and 3 where such runs exist, HNS, the wall time
+function of the records: Table 1, ROSKA's paired differences with a Holm-adjusted verdict
+(against Eureka, roska_frozen and each matched baseline), Table 2, the alphas chosen per batch
+and Table 3 where such runs exist, HNS, the wall time
 per method, the figures, and the findings in words. ``--readme README`` rewrites the lines
 between README's ``<!-- roska.report results: begin -->`` and ``<!-- roska.report results:
 end -->`` with it (figure links relative to README's folder); ``--check README`` writes nothing

@@ -39,19 +39,27 @@ from roska.report.tables import (
     MIN_SEEDS,
     REFERENCES,
     SCORES,
+    TABLE1_SCORES,
     Groups,
+    Paired,
     Score,
+    alpha_table,
+    family_note,
     first_line,
     fmt_count,
+    fmt_diff,
     fmt_mean_ci,
     fmt_num,
+    fmt_p,
     fmt_seconds,
     group_runs,
     hns_table,
+    holm_columns,
+    holm_verdict,
     md_table,
     mean_ci,
     mean_std,
-    paired_difference,
+    paired_test,
     scales,
 )
 
@@ -115,12 +123,16 @@ def _score_cell(groups: Groups, key: tuple[str, str, str], score: Score, show_n:
 
 
 def section_mts(runs: Sequence[Run], groups: Groups) -> list[str]:
-    """Table 1: MTS and the held-out evaluation, mean ± 95% t-interval over seeds, per scale."""
+    """Table 1: MTS, the final window and the held-out evaluation, mean ± 95% t-interval over
+    seeds, per scale."""
     lines = [
         "## MTS and held-out evaluation (Table 1)",
         "",
         "**MTS** is each run's max training success (`summary.json`'s `mts`: the highest "
         "per-epoch mean task score of the final policy's training, an in-sample maximum). "
+        "The **final window** is the mean task score of the kept policy's last 10 % of epochs "
+        "(at least one) of its last training phase (`final_window`; in records from before it, "
+        "computed from the winner's job and its extension). "
         "**Evaluation** is the final policy's mean episode fitness on held-out episodes "
         "(deterministic actions, env seeds no training job used; `eval_score`). Cells are the "
         "mean over seeds ± the half-width of its 95% t-interval; n is the number of seeds, and "
@@ -130,7 +142,7 @@ def section_mts(runs: Sequence[Run], groups: Groups) -> list[str]:
     for scale in scales(runs):
         sub = [r for r in runs if r.scale == scale]
         tasks = order_tasks({r.task for r in sub})
-        for heading, score in SCORES:
+        for heading, score in TABLE1_SCORES:
             rows = [
                 [m] + [_score_cell(groups, (t, m, scale), score) for t in tasks]
                 for m in order_methods({r.method for r in sub})
@@ -141,28 +153,30 @@ def section_mts(runs: Sequence[Run], groups: Groups) -> list[str]:
 
 
 def section_paired(runs: Sequence[Run], groups: Groups) -> list[str]:
-    """Per task: each method minus a reference row, paired by seed, with its 95% t-interval.
+    """Per scale and task: each method minus a reference row, paired by seed, with its test.
 
     Args:
         runs: the runs.
         groups: ``runs`` by ``(task, method, scale)``.
 
     Returns:
-        The section's lines: a row per task, scale and (method, reference) pair, a cell per
-        score (:func:`~roska.report.tables.paired_difference`).
+        The section's lines: per scale a table, a row per task and (method, reference) pair,
+        per score the difference's 95% t-interval, its p-value and its Holm-adjusted p-value
+        over the table's column (:func:`~roska.report.tables.holm_columns`) and the verdict.
     """
     lines = [
         "## Paired differences",
         "",
         "Per task and scale, each method's score minus the reference's, paired by seed (only "
-        "seeds both ran), as mean ± 95% t-interval half-width over the pairs; an interval that "
-        "excludes 0 is a difference these seeds resolve. References: "
+        "seeds both ran), as mean ± 95% t-interval half-width over the pairs. References: "
         + ", ".join(f"`{r}`" for r in REFERENCES) + ".",
         "",
     ]
-    rows = []
+    any_rows = False
     for scale in scales(runs):
         sub = [r for r in runs if r.scale == scale]
+        names: list[tuple[str, str, str]] = []
+        tests: list[list[Paired]] = []
         for t in order_tasks({r.task for r in sub}):
             methods = order_methods({r.method for r in sub if r.task == t})
             for ref in REFERENCES:
@@ -171,17 +185,27 @@ def section_paired(runs: Sequence[Run], groups: Groups) -> list[str]:
                 for m in methods:
                     if m == ref:
                         continue
-                    cells = [
-                        fmt_mean_ci(*paired_difference(groups[(t, m, scale)],
-                                                       groups[(t, ref, scale)], score))
-                        for _, score in SCORES
-                    ]
-                    rows.append([t, scale, f"{m} − {ref}", *cells])
-    if not rows:
+                    names.append((t, m, ref))
+                    tests.append([paired_test(groups[(t, m, scale)], groups[(t, ref, scale)],
+                                              score) for _, score in SCORES])
+        if not tests:
+            continue
+        any_rows = True
+        rows = []
+        for (t, m, ref), row, adjusted in zip(names, tests, holm_columns(tests), strict=True):
+            cells: list[str] = []
+            for test, p_holm in zip(row, adjusted, strict=True):
+                cells += [fmt_diff(*test.ci), fmt_p(test.p), fmt_p(p_holm),
+                          holm_verdict(test, p_holm, m)]
+            rows.append([t, f"{m} − {ref}", *cells])
+        headers = ["task", "difference"]
+        for h, _ in SCORES:
+            headers += [f"{h} (mean ± 95% CI)", f"{h} p", f"{h} p (Holm)", f"{h}: verdict"]
+        lines += [f"### scale={scale}", "", family_note(len(rows)), ""]
+        lines += md_table(headers, rows) + [""]
+    if not any_rows:
         return lines + ["No task has runs of a reference row and another method.", ""]
-    return lines + md_table(
-        ["task", "scale", "difference", *(f"{h} difference" for h, _ in SCORES)], rows
-    ) + [""]
+    return lines
 
 
 # -- Table 3 ---------------------------------------------------------------------------------
@@ -245,22 +269,23 @@ def section_hns(runs: Sequence[Run], groups: Groups, out: Path) -> list[str]:
         "seeds** of that task, method and scale (the HNS of the mean MTS, not a mean of per-seed "
         "HNS). 0 is the sparse reward's level and each unit is |MTS_human − MTS_sparse|: the "
         "human reward sits at +1 where it beats the sparse reward, and at −1 where it does not "
-        "(listed below the table).",
+        "(listed below the table). A task's HNS is *undefined* where the human − sparse MTS "
+        "difference, paired by seed, has a 95% t-interval that includes 0: its denominator is "
+        "not resolved from zero, and a ratio to it is noise (also listed below).",
         "",
     ]
-    values, why = hns_table(runs, groups)
-    if values:
-        plot_hns(values, out / "hns.png")
+    table = hns_table(runs, groups)
+    if table.values:
+        plot_hns(table.values, out / "hns.png")
         lines += ["![HNS per task and method](hns.png)", ""]
-        for scale, per_task in values.items():
-            tasks = list(per_task)
-            methods = order_methods({m for row in per_task.values() for m in row})
-            rows = [[m] + [fmt_num(per_task[t].get(m), 2) for t in tasks] for m in methods]
-            lines += [f"### scale={scale}", ""] + md_table(["method", *tasks], rows) + [""]
-    else:
+    shown = sorted({*table.values, *table.undefined})
+    for scale in shown:
+        tasks, rows = table.rows(scale)
+        lines += [f"### scale={scale}", ""] + md_table(["method", *tasks], rows) + [""]
+    if not shown:
         lines += ["No task has both human and sparse runs at the same scale: no HNS.", ""]
-    if why:
-        lines += [f"- {w}" for w in why] + [""]
+    if table.why:
+        lines += [f"- {w}" for w in table.why] + [""]
     return lines
 
 
@@ -403,6 +428,36 @@ def section_learning(runs: Sequence[Run], out: Path) -> list[str]:
 
 
 # -- alpha searches --------------------------------------------------------------------------
+def alpha_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
+    """The table of the alphas chosen per batch (:func:`~roska.report.tables.alpha_table`).
+
+    Args:
+        runs: the runs.
+        scale: the scale tabulated.
+        level: the markdown heading level of its title.
+
+    Returns:
+        The lines (none when no row of this scale searched a fusion ratio).
+    """
+    headers, rows, fixed = alpha_table(runs, scale)
+    if not rows:
+        return []
+    lines = [
+        f"{level} Alphas chosen per batch" + (f", scale={scale}" if level == "###" else ""),
+        "",
+        "Per row that searches the fusion ratio: the batch winner's chosen alpha (its "
+        "candidate's `search.best_alpha`), mean over seeds, and in parentheses the range of the "
+        "chosen alphas of every candidate of that batch in every seed (batch 0 trains from "
+        "scratch: no alpha).",
+        "",
+        *md_table(headers, rows),
+        "",
+    ]
+    if fixed:
+        lines += ["One alpha per candidate, not tabulated: " + ", ".join(fixed) + ".", ""]
+    return lines
+
+
 def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
     """The alpha trials and GP posterior of every evolved candidate, one PNG per run and batch.
 
@@ -425,6 +480,8 @@ def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
         "ratio) has its table and no plot.",
         "",
     ]
+    for scale in scales(runs):
+        lines += alpha_lines(runs, scale, "###")
     any_search = False
     for r in runs:
         if not r.coevolution:

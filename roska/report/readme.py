@@ -10,7 +10,6 @@ README's section still says what the records say. The section sits between the l
 from __future__ import annotations
 
 import difflib
-import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,18 +28,25 @@ from roska.report.tables import (
     MIN_SEEDS,
     REFERENCES,
     SCORES,
+    TABLE1_SCORES,
     Groups,
+    Paired,
     Score,
+    alpha_table,
     by_seed,
+    family_note,
     fmt_count,
+    fmt_diff,
     fmt_mean_ci,
-    fmt_num,
+    fmt_p,
     fmt_seconds,
     hns_table,
+    holm_columns,
+    holm_verdict,
     md_table,
     mean_ci,
     mean_std,
-    paired_difference,
+    paired_test,
 )
 
 #: The README line after which the generated section starts.
@@ -75,33 +81,6 @@ def _cell(groups: Groups, key: tuple[str, str, str], score: Score) -> str:
     return fmt_mean_ci(*mean_ci(score(r) for r in by_seed(groups.get(key, []))))
 
 
-def fmt_diff(mean: float, half: float, n: int) -> str:
-    """A paired difference as ``"+0.12 ± 0.30 (n=3)"`` (signed; :data:`DASH` without pairs)."""
-    if n == 0 or not math.isfinite(mean):
-        return DASH
-    text = fmt_mean_ci(mean + 0.0, half, n)
-    return text if text.startswith("-") or mean == 0 else "+" + text
-
-
-def verdict(mean: float, half: float, n: int, who: str = "ROSKA") -> str:
-    """What a paired difference ``who − other`` says, in words.
-
-    Returns:
-        ``"<who> higher"`` / ``"<who> lower"`` when the 95% interval excludes 0, ``"not
-        distinguishable"`` when it holds 0, ``"one seed, no interval"`` for a single pair,
-        ``"no paired seeds"`` for none.
-    """
-    if n == 0 or not math.isfinite(mean):
-        return "no paired seeds"
-    if n < 2 or not math.isfinite(half):
-        return "one seed, no interval"
-    if mean - half > 0:
-        return f"{who} higher"
-    if mean + half < 0:
-        return f"{who} lower"
-    return "not distinguishable"
-
-
 def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
     """The paired comparisons of one task: ROSKA minus Eureka, roska_frozen, each fixed-ratio
     variant and each matched baseline (those of ``methods``, in table order), then
@@ -116,12 +95,13 @@ def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
 
 
 def _score_table(
-    groups: Groups, rows: Sequence[tuple[str, str]], tasks: Sequence[str], scale: str
+    groups: Groups, rows: Sequence[tuple[str, str]], tasks: Sequence[str], scale: str,
+    scores: Sequence[tuple[str, Score]] = SCORES,
 ) -> list[str]:
     """Rows ``(method, shown name)`` by columns ``<task> <score>``, mean ± 95% CI (n)."""
-    headers = ["method"] + [f"{t} {h}" for t in tasks for h, _ in SCORES]
+    headers = ["method"] + [f"{t} {h}" for t in tasks for h, _ in scores]
     body = [
-        [shown] + [_cell(groups, (t, m, scale), score) for t in tasks for _, score in SCORES]
+        [shown] + [_cell(groups, (t, m, scale), score) for t in tasks for _, score in scores]
         for m, shown in rows
     ]
     return md_table(headers, body)
@@ -139,30 +119,42 @@ def _paired_block(
 
     Returns:
         ``(table lines, findings)``: a row per task and :func:`comparisons` pair, each score's
-        :func:`~roska.report.tables.paired_difference` and :func:`verdict`; no table and one
-        sentence when nothing is compared.
+        :func:`~roska.report.tables.paired_test`, its p-value Holm-adjusted over the table's
+        column (:func:`~roska.report.tables.holm_columns`) and
+        :func:`~roska.report.tables.holm_verdict`; no table and one sentence when nothing is
+        compared.
     """
-    rows: list[list[str]] = []
-    findings: list[str] = []
+    names: list[tuple[str, str, str]] = []
+    tests: list[list[Paired]] = []
     for t in order_tasks({r.task for r in sub}):
         methods = order_methods({r.method for r in sub if r.task == t})
         for a, b in comparisons(methods):
-            cells: list[str] = []
-            words: list[str] = []
-            for heading, score in SCORES:
-                stats = paired_difference(groups.get((t, a, scale), []),
-                                          groups.get((t, b, scale), []), score)
-                diff, word = fmt_diff(*stats), verdict(*stats, who=display(a))
-                cells += [diff, word]
-                words.append(f"{heading} {diff}: {word}" if stats[2] else f"{heading}: {word}")
-            rows.append([t, f"{a} − {b}", *cells])
-            findings.append(f"{t}: {display(a)} − {display(b)} " + "; ".join(words) + ".")
-    if not rows:
+            names.append((t, a, b))
+            tests.append([paired_test(groups.get((t, a, scale), []),
+                                      groups.get((t, b, scale), []), score)
+                          for _, score in SCORES])
+    if not tests:
         return [], ["No task has ROSKA runs and runs of Eureka, roska_frozen or a matched "
                     "baseline at this scale: nothing to compare."]
+    rows: list[list[str]] = []
+    findings: list[str] = []
+    for (t, a, b), row, adjusted in zip(names, tests, holm_columns(tests), strict=True):
+        cells: list[str] = []
+        words: list[str] = []
+        for (heading, _), test, p_holm in zip(SCORES, row, adjusted, strict=True):
+            diff, word = fmt_diff(*test.ci), holm_verdict(test, p_holm, display(a))
+            cells += [diff, fmt_p(test.p), fmt_p(p_holm), word]
+            if not test.n:
+                words.append(f"{heading}: {word}")
+            elif finite(test.p):
+                words.append(f"{heading} {diff}, p (Holm) {fmt_p(p_holm)}: {word}")
+            else:
+                words.append(f"{heading} {diff}: {word}")
+        rows.append([t, f"{a} − {b}", *cells])
+        findings.append(f"{t}: {display(a)} − {display(b)} " + "; ".join(words) + ".")
     headers = ["task", "difference"]
     for h, _ in SCORES:
-        headers += [f"{h} (mean ± 95% CI)", f"{h}: verdict"]
+        headers += [f"{h} (mean ± 95% CI)", f"{h} p", f"{h} p (Holm)", f"{h}: verdict"]
     return md_table(headers, rows), findings
 
 
@@ -214,25 +206,43 @@ def _table3(groups: Groups, sub: Sequence[Run], scale: str) -> list[str]:
 
 
 def _hns(runs: Sequence[Run], groups: Groups, scale: str) -> list[str]:
-    values, why = hns_table(runs, groups)
-    per_task = values.get(scale, {})
-    notes = [w for w in why if f"(scale={scale})" in w]
-    if not per_task:
+    table = hns_table(runs, groups)
+    notes = [w for w in table.why if f"(scale={scale})" in w]
+    if scale not in table.values and scale not in table.undefined:
         return []
-    tasks = list(per_task)
-    methods = order_methods({m for row in per_task.values() for m in row})
-    rows = [[m] + [fmt_num(per_task[t].get(m), 2) for t in tasks] for m in methods]
+    tasks, rows = table.rows(scale)
     return [
         "#### HNS",
         "",
         "HNS = (MTS − MTS_sparse) / |MTS_human − MTS_sparse| of the mean MTS over seeds "
-        "(Eq. 11): 0 is the sparse reward's level, ±1 the human reward's.",
+        "(Eq. 11): 0 is the sparse reward's level, ±1 the human reward's. A task's HNS is "
+        "*undefined* where the human − sparse MTS difference, paired by seed, has a 95% "
+        "interval that includes 0 (the denominator is not resolved from zero).",
         "",
         *md_table(["method", *tasks], rows),
         "",
         *[f"- {w}" for w in notes],
         *([""] if notes else []),
     ]
+
+
+def _alphas(runs: Sequence[Run], scale: str) -> list[str]:
+    headers, rows, fixed = alpha_table(runs, scale)
+    if not rows:
+        return []
+    lines = [
+        "#### Alphas chosen per batch",
+        "",
+        "The batch winner's chosen fusion ratio (its candidate's `search.best_alpha`), mean over "
+        "seeds, and in parentheses the range of the chosen alphas of every candidate of that "
+        "batch in every seed (batch 0 trains from scratch).",
+        "",
+        *md_table(headers, rows),
+        "",
+    ]
+    if fixed:
+        lines += ["One alpha per candidate, not tabulated: " + ", ".join(fixed) + ".", ""]
+    return lines
 
 
 def _hours(runs: Sequence[Run]) -> str:
@@ -312,10 +322,12 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
         "`--readme PAGE` rewrites this section and `--check PAGE` compares it with "
         "the records. **MTS** is the highest per-epoch mean task score of the final policy's "
         "training (in-sample); **held-out evaluation** is the final policy's mean fitness on "
-        "episodes no training job saw. Cells are the mean over seeds ± the half-width of its "
-        f"95% t-interval (n seeds; n < {MIN_SEEDS} marked anecdotal). Paired differences pair "
-        "runs by seed (only seeds both ran); a verdict other than *not distinguishable* means "
-        "the interval excludes 0.",
+        "episodes no training job saw (the primary endpoint). Cells are the mean over seeds ± "
+        f"the half-width of its 95% t-interval (n seeds; n < {MIN_SEEDS} marked anecdotal). "
+        "Paired differences pair runs by seed (only seeds both ran); a verdict other than *no "
+        "difference resolved* means the paired t-test's p-value, Holm-adjusted over its "
+        "table's column, is below 0.05 (an unadjusted p below 0.05 is an interval that "
+        "excludes 0).",
         "",
     ]
     for scale in sorted({r.scale for r in runs}):
@@ -333,9 +345,13 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
             "",
             *[f"- {f}" for f in findings],
             "",
-            "#### Table 1: MTS and held-out evaluation",
+            "#### Table 1: MTS, final window and held-out evaluation",
             "",
-            *_score_table(groups, [(m, m) for m in methods], tasks, scale),
+            "The **final window** is the mean task score of the kept policy's last 10 % of "
+            "epochs (at least one) of its last training phase: where its training ended, "
+            "beside the maximum that MTS takes.",
+            "",
+            *_score_table(groups, [(m, m) for m in methods], tasks, scale, TABLE1_SCORES),
             "",
         ]
         if table:
@@ -345,12 +361,14 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
                 "ROSKA minus Eureka, minus its control without reward revisions "
                 "(`roska_frozen`: where the gain comes from) and minus each budget-matched "
                 "baseline, per task; then `roska_frozen` minus Eureka (what the policy "
-                "evolution gains without the designer's revisions).",
+                "evolution gains without the designer's revisions). "
+                + family_note(len(table) - 2),
                 "",
                 *table,
                 "",
             ]
         lines += _table2(groups, sub, scale)
+        lines += _alphas(sub, scale)
         lines += _table3(groups, sub, scale)
         lines += _hns(runs, groups, scale)
         lines += _cost(sub)

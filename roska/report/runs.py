@@ -14,10 +14,11 @@ import math
 import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from omegaconf import OmegaConf
 
+from roska.metrics import final_window
 from roska.records import BatchRecord, JobResult, RecordError, RoundsFile, Summary
 from roska.rundir import RunLayout
 
@@ -141,6 +142,19 @@ class Run:
         return float(self.summary.eval_score)
 
     @property
+    def final_window(self) -> float:
+        """float: the mean task score of the kept policy's last 10 % of last-phase epochs.
+
+        The summary's ``final_window`` where it is finite; in records from before it (NaN)
+        computed by :func:`roska.metrics.final_window` over :func:`last_phase_records` when
+        the run kept its last state (``keep=last``: the whole phase). NaN otherwise.
+        """
+        recorded = float(self.summary.final_window)
+        if finite(recorded) or self.summary.keep != "last":
+            return recorded
+        return final_window(last_phase_records(self))
+
+    @property
     def sequential_epochs(self) -> float:
         """float: epochs the final policy trained in sequence (NaN if not recorded)."""
         v = self.summary.sequential_epochs
@@ -223,7 +237,7 @@ def _read_config(layout: RunLayout, notes: list[str]) -> dict[str, Any] | None:
             except Exception as err:  # a truncated or hand-edited file
                 notes.append(f"`{p.name}` unreadable ({type(err).__name__})")
                 return None
-            return cfg if isinstance(cfg, dict) else None
+            return cast(dict[str, Any], cfg) if isinstance(cfg, dict) else None
     return None
 
 
@@ -307,14 +321,14 @@ def find_runs(paths: Iterable[str | Path]) -> tuple[list[Run], list[str]]:
     first: dict[tuple[str, str, str, int], Run] = {}
     for k in sorted(runs):
         run = runs[k]
-        key = (run.task, run.method, run.scale, run.seed)
-        if key in first:  # a seed is one sample, however often it ran
+        setting = (run.task, run.method, run.scale, run.seed)
+        if setting in first:  # a seed is one sample, however often it ran
             skipped.append(
                 f"`{run.path}`: another run of {run.task} {run.method} {run.scale} seed "
-                f"{run.seed}; `{first[key].path}` (the first by path) is the one counted"
+                f"{run.seed}; `{first[setting].path}` (the first by path) is the one counted"
             )
             continue
-        first[key] = run
+        first[setting] = run
         ordered.append(run)
     label_runs(ordered)
     return ordered, skipped
@@ -405,8 +419,8 @@ def _job_points(job: JobResult, use_scores: bool) -> tuple[list[tuple[int, float
     epoch.
     """
     epochs = int(job.epochs)
-    points: list[tuple[int, float]] = []
-    scores = [r.get("task_score") for r in job.records] if use_scores else []
+    points: list[tuple[int, Any]] = []  # scores as recorded: None or NaN are dropped below
+    scores: list[Any] = [r.get("task_score") for r in job.records] if use_scores else []
     search = job.search
     x = 0
     if search and search.trials:
@@ -449,6 +463,35 @@ def execution_order(run: Run) -> list[tuple[int, str, JobResult | None]]:
         if key in run.jobs:
             out.append((b, key, run.jobs[key]))
     return out
+
+
+def last_phase_records(run: Run) -> list[dict[str, Any]]:
+    """The epoch records of the final policy's last training phase, as the orchestrator kept them.
+
+    The final policy is the winner of batch ``summary.best_batch``: its candidate job's records
+    (a search job's: the best trial's epochs, then the training after it), followed by those of
+    the winner's extension ``bNN_winner`` when that job exists and finished ``ok`` (what
+    ``CoEvolution._extend`` appends). A baseline's one candidate without an extension is its
+    one job.
+
+    Args:
+        run: the run.
+
+    Returns:
+        The records (empty when the batch, its winner or the winner's job result is missing).
+    """
+    entry = next((e for e in run.rounds if e.batch == run.summary.best_batch), None)
+    if entry is None or not entry.winner:
+        return []
+    winner = next((c for c in entry.candidates if c.name == entry.winner and c.job), None)
+    job = run.jobs.get(winner.job) if winner is not None and winner.job else None
+    if job is None or job.status != "ok":
+        return []
+    records = list(job.records)
+    ext = run.jobs.get(f"b{entry.batch:02d}_winner")
+    if ext is not None and ext.status == "ok":
+        records += ext.records
+    return records
 
 
 def has_curve(run: Run) -> bool:
@@ -537,7 +580,7 @@ def _check_job(key: str, job: JobResult, fpe: int) -> list[str]:
         notes.append(f"job `{key}`: {job.frames} frames != {job.epochs} epochs x {fpe}")
     if job.status != "ok":
         return notes
-    epochs = [r.get("epoch") for r in job.records]
+    epochs: list[Any] = [r.get("epoch") for r in job.records]
     if epochs != sorted(set(epochs)) and not job.search:
         notes.append(f"job `{key}`: its records' epochs are not strictly increasing")
     if job.search:

@@ -9,9 +9,10 @@ README's section) -> :mod:`~roska.report.build` (``report.md`` and ``results.md`
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 from scipy.stats import t as student_t
 
@@ -29,8 +30,19 @@ SCORES: tuple[tuple[str, Score], ...] = (
     ("MTS", lambda r: r.mts),
     ("held-out evaluation", lambda r: r.eval_score),
 )
+#: Table 1's columns: :data:`SCORES` with the final window between them (in-sample maximum,
+#: in-sample end of training, held-out test).
+TABLE1_SCORES: tuple[tuple[str, Score], ...] = (
+    SCORES[0],
+    ("final window", lambda r: r.final_window),
+    SCORES[1],
+)
+#: The primary endpoint of every paired table: the held-out test of the kept policy.
+PRIMARY = "held-out evaluation"
 #: The reference rows other methods are compared with first, paired by seed (where they ran).
 REFERENCES = ("eureka", "roska_frozen")
+#: The family-wise error rate of the Holm-adjusted verdicts.
+ALPHA = 0.05
 
 def group_runs(runs: Iterable[Run]) -> Groups:
     """Runs grouped by ``(task, method, scale)`` (seeds of one configuration together).
@@ -143,6 +155,169 @@ def paired_difference(
     return mean_ci(paired_differences(da, db), level)
 
 
+class Paired(NamedTuple):
+    """A paired comparison over seeds: the mean difference, its interval and its t-test.
+
+    Attributes:
+        mean: the mean of the ``n`` paired differences.
+        half: the half-width of its 95% t-interval (NaN for ``n < 2``).
+        n: the number of pairs.
+        p: the two-sided paired t-test's p-value (:func:`paired_t_p`; NaN for ``n < 2``).
+    """
+
+    mean: float
+    half: float
+    n: int
+    p: float
+
+    @property
+    def ci(self) -> tuple[float, float, int]:
+        """tuple[float, float, int]: ``(mean, half, n)``, as :func:`mean_ci` gives them."""
+        return self.mean, self.half, self.n
+
+
+def paired_t_p(differences: Sequence[float]) -> float:
+    """The two-sided p-value of the paired t-test of ``differences`` against 0.
+
+    With ``n`` differences of mean ``d`` and sample standard deviation ``s`` (``ddof=1``),
+    ``t = d / (s / sqrt(n))`` and ``p = 2 * (1 - F_{n-1}(|t|))``, ``F_{n-1}`` the Student-t
+    distribution function with ``n - 1`` degrees of freedom. ``p < 0.05`` exactly when the 95%
+    t-interval of :func:`mean_ci` excludes 0.
+
+    Args:
+        differences: the paired differences (non-finite ones are dropped).
+
+    Returns:
+        The p-value; NaN for fewer than 2 differences; for ``s = 0``, 0 when ``d != 0`` and 1
+        when every difference is 0.
+    """
+    mean, std, n = mean_std(differences)
+    if n < 2:
+        return math.nan
+    if std == 0:
+        return 0.0 if mean != 0 else 1.0
+    t = mean / (std / math.sqrt(n))
+    return float(min(1.0, 2.0 * student_t.sf(abs(t), n - 1)))
+
+
+def paired_test(a: Sequence[Run], b: Sequence[Run], score: Score, level: float = 0.95) -> Paired:
+    """:func:`paired_difference` with the paired t-test's p-value (:func:`paired_t_p`).
+
+    Args:
+        a: the runs of one setting (one per seed).
+        b: the runs of the setting ``a`` is compared with.
+        score: what is compared.
+        level: the interval's coverage.
+
+    Returns:
+        The comparison.
+    """
+    da = {r.seed: score(r) for r in by_seed(a)}
+    db = {r.seed: score(r) for r in by_seed(b)}
+    diffs = paired_differences(da, db)
+    return Paired(*mean_ci(diffs, level), paired_t_p(diffs))
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm's step-down adjustment of a family of p-values (in their order).
+
+    With the ``m`` finite p-values sorted, ``p_(1) <= ... <= p_(m)``, the adjusted value of
+    the ``i``-th is ``p~_(i) = max_{j <= i} min(1, (m - j + 1) * p_(j))``; rejecting where
+    ``p~ < alpha`` keeps the family-wise error rate at ``alpha``. Ties keep their order.
+    For example ``[0.01, 0.04, 0.03, 0.005]`` (m = 4): sorted 0.005 x 4 = 0.02, 0.01 x 3 =
+    0.03, 0.03 x 2 = 0.06, 0.04 x 1 = 0.04, running maximum 0.02, 0.03, 0.06, 0.06, so
+    ``[0.03, 0.06, 0.06, 0.02]``.
+
+    Args:
+        pvalues: the family's p-values; NaN ones (no test) are not counted in ``m``.
+
+    Returns:
+        The adjusted p-values, NaN where the input is not finite.
+    """
+    idx = sorted((i for i, p in enumerate(pvalues) if finite(p)), key=lambda i: pvalues[i])
+    m = len(idx)
+    out = [math.nan] * len(pvalues)
+    running = 0.0
+    for j, i in enumerate(idx):
+        running = max(running, min(1.0, (m - j) * float(pvalues[i])))
+        out[i] = running
+    return out
+
+
+def holm_columns(tests: Sequence[Sequence[Paired]]) -> list[list[float]]:
+    """Holm-adjusted p-values of a table of comparisons, each score column its own family.
+
+    Args:
+        tests: a row per comparison, a :class:`Paired` per score column.
+
+    Returns:
+        The same shape: row ``i``, column ``j`` is :func:`holm` over column ``j``'s p-values,
+        at row ``i``.
+    """
+    if not tests:
+        return []
+    columns = [holm([row[j].p for row in tests]) for j in range(len(tests[0]))]
+    return [[col[i] for col in columns] for i in range(len(tests))]
+
+
+def family_note(n: int) -> str:
+    """The sentence naming a paired table's families and its primary endpoint.
+
+    Args:
+        n: the number of comparisons (rows) in the table.
+
+    Returns:
+        The sentence.
+    """
+    return (
+        f"p is the two-sided paired t-test of the seed-paired differences; **p (Holm)** is "
+        f"adjusted by Holm's step-down over this table's {n} comparisons, each score column "
+        f"a family of its own, and a verdict names a difference only where p (Holm) < {ALPHA:g}. "
+        f"The **primary endpoint** is the held-out test of the kept policy (`{PRIMARY}`, "
+        "`eval_score`); MTS, an in-sample maximum, is secondary."
+    )
+
+
+def fmt_p(p: float) -> str:
+    """A p-value with 3 decimals (``"< 0.001"`` below); :data:`DASH` if not finite."""
+    if not finite(p):
+        return DASH
+    return "< 0.001" if p < 0.0005 else f"{p:.3f}"
+
+
+def fmt_diff(mean: float, half: float, n: int) -> str:
+    """A paired difference as ``"+0.12 ± 0.30 (n=3)"`` (signed; :data:`DASH` without pairs;
+    a mean that rounds to 0 is ``0.00``, never ``-0.00``)."""
+    if n == 0 or not math.isfinite(mean):
+        return DASH
+    if round(mean, _decimals(mean, half)) == 0:
+        mean = 0.0
+    text = fmt_mean_ci(mean + 0.0, half, n)
+    return text if text.startswith("-") or mean == 0 else "+" + text
+
+
+def holm_verdict(test: Paired, p_holm: float, who: str = "ROSKA") -> str:
+    """What a paired difference ``who − other`` says once its family is Holm-adjusted.
+
+    Args:
+        test: the comparison.
+        p_holm: its Holm-adjusted p-value (:func:`holm` over its table's column).
+        who: the name of the row the difference is of.
+
+    Returns:
+        ``"<who> higher"`` / ``"<who> lower"`` when ``p_holm <`` :data:`ALPHA`, ``"no
+        difference resolved"`` when not, ``"one seed, no test"`` for a single pair, ``"no
+        paired seeds"`` for none.
+    """
+    if test.n == 0 or not math.isfinite(test.mean):
+        return "no paired seeds"
+    if test.n < 2 or not finite(p_holm):
+        return "one seed, no test"
+    if p_holm < ALPHA:
+        return f"{who} higher" if test.mean > 0 else f"{who} lower"
+    return "no difference resolved"
+
+
 def by_seed(runs: Iterable[Run]) -> list[Run]:
     """``runs`` sorted by seed (then label): the fixed order of every sum over seeds.
 
@@ -155,21 +330,66 @@ def by_seed(runs: Iterable[Run]) -> list[Run]:
     return sorted(runs, key=lambda r: (r.seed, r.label))
 
 
-def hns_table(
-    runs: Sequence[Run], groups: Groups
-) -> tuple[dict[str, dict[str, dict[str, float]]], list[str]]:
+@dataclasses.dataclass
+class HnsTable:
+    """HNS per scale, task and method, the tasks where it is undefined, and why.
+
+    Attributes:
+        values: ``{scale: {task: {method: HNS}}}`` for the tasks where HNS is defined.
+        undefined: ``{scale: {task: [method, ...]}}`` for the tasks with human and sparse runs
+            whose denominator is not resolved from zero (printed ``undefined``).
+        why: one sentence per task without a number (and per task whose human reward reads
+            −1).
+    """
+
+    values: dict[str, dict[str, dict[str, float]]] = dataclasses.field(default_factory=dict)
+    undefined: dict[str, dict[str, list[str]]] = dataclasses.field(default_factory=dict)
+    why: list[str] = dataclasses.field(default_factory=list)
+
+    def rows(self, scale: str) -> tuple[list[str], list[list[str]]]:
+        """The markdown table of one scale: its task columns and a row per method.
+
+        Args:
+            scale: the scale.
+
+        Returns:
+            ``(tasks, rows)``: tasks in the paper's order, each row the method then its HNS
+            per task (2 decimals), ``undefined`` in an undefined task's column.
+        """
+        defined = self.values.get(scale, {})
+        undefined = self.undefined.get(scale, {})
+        tasks = order_tasks([*defined, *undefined])
+        methods = order_methods({m for row in defined.values() for m in row}
+                                | {m for ms in undefined.values() for m in ms})
+        rows = []
+        for m in methods:
+            cells = [m]
+            for t in tasks:
+                if t in undefined:
+                    cells.append("undefined" if m in undefined[t] else DASH)
+                else:
+                    cells.append(fmt_num(defined[t].get(m), 2))
+            rows.append(cells)
+        return tasks, rows
+
+
+def hns_table(runs: Sequence[Run], groups: Groups) -> HnsTable:
     """HNS of each method's mean MTS per scale and task, and why it is missing where it is.
+
+    HNS (Eq. 11) divides by ``|MTS_human − MTS_sparse|``. It is printed ``undefined`` where
+    that denominator is not resolved from zero: where the human − sparse MTS difference,
+    paired by seed, has a 95% t-interval that includes 0 (:func:`paired_test`; with a single
+    paired seed there is no interval and the number is given), or is exactly 0.
 
     Args:
         runs: the runs.
         groups: ``runs`` by ``(task, method, scale)`` (:func:`group_runs`).
 
     Returns:
-        ``({scale: {task: {method: HNS}}}`` for the tasks with human and sparse runs, and one
-        sentence per task without an HNS.
+        The table.
     """
-    values: dict[str, dict[str, dict[str, float]]] = {}
-    why: list[str] = []
+    table = HnsTable()
+    why = table.why
     for scale in scales(runs):
         sub = [r for r in runs if r.scale == scale]
         for t in order_tasks({r.task for r in sub}):
@@ -180,11 +400,22 @@ def hns_table(
                 why.append(f"{t} (scale={scale}): not computed, no {' or '.join(missing)} runs "
                            "with a finite MTS")
                 continue
+            methods = order_methods({r.method for r in sub if r.task == t})
+            gap = paired_test(groups.get((t, "human", scale), []),
+                              groups.get((t, "sparse", scale), []), lambda r: r.mts)
+            if gap.n >= 2 and finite(gap.half) and abs(gap.mean) <= gap.half:
+                why.append(
+                    f"{t} (scale={scale}): HNS undefined: human − sparse MTS, paired by seed, is "
+                    f"{fmt_diff(*gap.ci)}, an interval that includes 0: the denominator "
+                    "|MTS_human − MTS_sparse| is not resolved from zero "
+                    f"(mean MTS {fmt_num(h)} human, {fmt_num(s)} sparse)")
+                table.undefined.setdefault(scale, {})[t] = methods
+                continue
             if h < s:
                 why.append(f"{t} (scale={scale}): the human reward's MTS ({fmt_num(h)}) is below "
                            f"the sparse reward's ({fmt_num(s)}): human reads −1, not +1")
             row: dict[str, float] = {}
-            for m in order_methods({r.method for r in sub if r.task == t}):
+            for m in methods:
                 mean, _, n = _mts_stats(groups, (t, m, scale))
                 try:
                     row[m] = hns_score(mean, s, h) if n else math.nan
@@ -192,8 +423,8 @@ def hns_table(
                     why.append(f"{t} (scale={scale}): {err}")
                     break
             else:
-                values.setdefault(scale, {})[t] = row
-    return values, why
+                table.values.setdefault(scale, {})[t] = row
+    return table
 
 
 def _mts_stats(groups: Groups, key: tuple[str, str, str]) -> tuple[float, float, int]:
@@ -274,3 +505,60 @@ def first_line(text: Any, limit: int = 160) -> str:
             line = line.strip()
             return line if len(line) <= limit else line[: limit - 1] + "…"
     return ""
+
+
+def alpha_table(runs: Sequence[Run], scale: str) -> tuple[list[str], list[list[str]], list[str]]:
+    """The fusion ratios chosen per batch by every row that searches one, over its seeds.
+
+    A cell is the mean over seeds of the batch winner's chosen alpha (its candidate's
+    ``search.best_alpha``), then in parentheses the range of the chosen alphas of every
+    candidate of that batch in every seed; the last column takes every batch together.
+
+    Args:
+        runs: the runs.
+        scale: the scale whose rows are tabulated.
+
+    Returns:
+        ``(headers, rows, fixed)``: a row per task and method whose candidates searched (some
+        search tried more than one alpha), and the names ``<task> <method>`` of the rows whose
+        every candidate tried one alpha (a fixed ratio: not tabulated).
+    """
+    per_row: dict[tuple[str, str], dict[int, tuple[list[float], list[float]]]] = {}
+    searched: dict[tuple[str, str], bool] = {}
+    for r in by_seed(x for x in runs if x.scale == scale):
+        for entry in sorted(r.rounds, key=lambda e: e.batch):
+            alphas = [c.search.best_alpha for c in entry.candidates
+                      if c.search is not None and finite(c.search.best_alpha)]
+            if not alphas:
+                continue
+            key = (r.task, r.method)
+            winners, every = per_row.setdefault(key, {}).setdefault(entry.batch, ([], []))
+            every += alphas
+            winners += [c.search.best_alpha for c in entry.candidates
+                        if c.name == entry.winner and c.search is not None
+                        and finite(c.search.best_alpha)]
+            searched[key] = searched.get(key, False) or any(
+                len(c.search.trials) > 1 for c in entry.candidates if c.search is not None)
+    keys = sorted(per_row, key=lambda k: (order_tasks(x for x, _ in per_row).index(k[0]),
+                                          order_methods(m for _, m in per_row).index(k[1])))
+    shown = [k for k in keys if searched[k]]
+    batches = sorted({b for k in shown for b in per_row[k]})
+
+    def cell(winners: list[float], every: list[float]) -> str:
+        if not every:
+            return DASH
+        head = f"{sum(winners) / len(winners):.2f}" if winners else DASH
+        return f"{head} ({min(every):.2f}–{max(every):.2f})"
+
+    rows = []
+    for k in shown:
+        cells = [k[0], k[1]]
+        seeds = {r.seed for r in runs if (r.task, r.method, r.scale) == (*k, scale)}
+        cells.append(str(len(seeds)))
+        for b in batches:
+            cells.append(cell(*per_row[k].get(b, ([], []))))
+        cells.append(cell([a for w, _ in per_row[k].values() for a in w],
+                          [a for _, e in per_row[k].values() for a in e]))
+        rows.append(cells)
+    headers = ["task", "method", "n", *(f"batch {b}" for b in batches), "all batches"]
+    return headers, rows, [f"{t} {m}" for t, m in keys if not searched[t, m]]
