@@ -260,3 +260,28 @@ def test_the_study_pages_results_section_says_what_results_cpu_holds():
         cwd=ROOT, capture_output=True, text=True, timeout=600,
     )
     assert p.returncode == 0, (p.stdout + p.stderr)[-4000:]
+
+
+def test_the_study_pages_section_says_what_the_numbers_can_bear():
+    """The generated section (checked against the records by the test above) has the final
+    window in Table 1, Holm-adjusted verdicts with the primary endpoint named, ant's HNS
+    refused and the alphas chosen per batch."""
+    page = (ROOT / "docs" / "study.md").read_text()
+    section = page[page.index("<!-- roska.report results: begin -->"):
+                   page.index("<!-- roska.report results: end -->")]
+    t1 = section[section.index("#### Table 1"):section.index("#### Paired")]
+    assert "| method | ant MTS | ant final window | ant held-out evaluation |" in t1
+    # ROSKA's final windows on ant: 1.07, 0.51, 1.03 (its last 10 % of epochs), mean 0.87
+    assert "| roska | 1.93 ± 0.84 (n=3) | 0.87 ± 0.78 (n=3) | 0.89 ± 0.56 (n=3) |" in t1
+    paired = section[section.index("#### Paired"):section.index("#### Table 2")]
+    assert "Holm's step-down over this table's 18 comparisons" in paired
+    assert "The **primary endpoint** is the held-out test of the kept policy" in paired
+    assert "held-out evaluation p (Holm)" in paired
+    # humanoid ROSKA − Eureka held-out: p 0.020 unadjusted, not resolved after Holm
+    assert ("| humanoid | roska − eureka | +0.45 ± 0.81 (n=3) | 0.139 | 1.000 | no difference "
+            "resolved | +0.32 ± 0.20 (n=3) | 0.020 | 0.315 | no difference resolved |") in paired
+    hns = section[section.index("#### HNS"):section.index("#### Cost")]
+    assert "| roska | undefined | 0.96 |" in hns
+    assert ("ant (scale=cpu): HNS undefined: human − sparse MTS, paired by seed, is "
+            "0.00 ± 0.41 (n=3)") in hns
+    assert "#### Alphas chosen per batch" in section
