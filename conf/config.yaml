@@ -6,10 +6,14 @@ defaults:
   - method: roska
   - llm: offline
   - scale: smoke  # ~25 s here; scale=small (~30 min) is the first real experiment
-  - fitness: mts  # the one number every decision uses: mts | smoothed | validation
+  - fitness: smoothed  # the one number every decision uses: mts | smoothed | validation
   - _self_
 
 seed: 0
+# the state a candidate keeps, fuses, evaluates and exports: best (the one its fitness
+# scored, as rl_games' best checkpoint) | last (the end of its training)
+policy:
+  keep: best
 # csv | tensorboard | both | wandb | none (torchrl loggers, written under the run directory;
 # wandb needs the wandb extra, and logs the jobs' scalars to CSV)
 logger: csv

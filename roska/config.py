@@ -582,13 +582,16 @@ class FitnessConfig:
 class PolicyConfig:
     """Which state of a candidate's training is kept, fused, evaluated and exported.
 
+    The schema's default is ``last`` (what a run directory written before this option meant);
+    ``conf/config.yaml`` sets ``best``.
+
     Attributes:
         keep: ``best``: the state its fitness scored (rl_games' best checkpoint): for a
             task-score fitness the state that collected the picked epoch, for ``validation``
             the state validated; ``last``: the state at the end of its training.
     """
 
-    keep: str = "best"
+    keep: str = "last"
 
     def validate(self) -> None:
         _check(self.keep in KEEPS, "policy.keep",

@@ -51,6 +51,9 @@ class ExportedPolicy(nn.Module):
         eps, clip: the normaliser's variance floor and bound.
     """
 
+    obs_loc: torch.Tensor
+    obs_std: torch.Tensor
+
     def __init__(self, mean_net: nn.Module, loc: torch.Tensor | None, var: torch.Tensor | None,
                  eps: float = 1e-8, clip: float = 5.0) -> None:
         super().__init__()

@@ -18,8 +18,9 @@ round's ``sd(episodes) / sqrt(episodes)``.
 
 :class:`FitnessTracker` follows a phase epoch by epoch (the job that trains it keeps the state
 of the epoch that is the best so far); :func:`series_fitness` scores a whole series at once.
-Both give the same result, also for a phase split over several jobs (a winner's extension
-continues the series of its candidate: ``history``).
+A phase split over several jobs (a winner's extension continues its candidate's series) gives
+each job the scores before it as ``history``: windows and noise run over the whole phase,
+each job picks among its own epochs, and the larger of the jobs' fitnesses is the phase's.
 """
 
 from __future__ import annotations
@@ -97,16 +98,15 @@ class FitnessTracker:
         cfg: the fitness.
         history: task scores of the phase before this tracker's first epoch (a candidate's
             records, continued by its extension): they fill the first windows and the noise
-            estimate, and can be picked too (their indices come first).
+            estimate, but are never picked (their states are another job's). Epoch indices
+            count from the first epoch after them.
     """
 
     def __init__(self, cfg: FitnessConfig, history: Iterable[float] = ()) -> None:
         self.cfg = cfg
-        self.scores: list[float] = []
+        self.history = [float(s) for s in history]
+        self.scores: list[float] = list(self.history)
         self.best = Fitness()
-        self._val_best = Fitness(_validated=True)
-        for s in history:
-            self.add_epoch(s)
 
     @property
     def window(self) -> int:
@@ -125,23 +125,23 @@ class FitnessTracker:
         w = self.window
         new = None
         if t >= w - 1:
-            tail = self.scores[t - w + 1:]
+            tail = self.scores[t - w + 1:t + 1]
             if all(math.isfinite(x) for x in tail):
                 new = sum(tail) / w
         improves = new is not None and (not math.isfinite(self.best.value)
                                         or new > self.best.value)
         if improves:
             assert new is not None
-            self.best = Fitness(new, math.nan, t)
+            self.best = Fitness(new, math.nan, t - len(self.history))
         self._refresh_se()
         return improves
 
     def finish(self) -> Fitness:
         """The fitness of the phase so far (a phase shorter than ``W``: its mean, all of it)."""
-        n = len(self.scores)
-        if (not self.validates and self.best.epoch < 0 and 0 < n < self.window
+        n, own = len(self.scores), len(self.scores) - len(self.history)
+        if (not self.validates and self.best.epoch < 0 and own > 0 and n < self.window
                 and all(math.isfinite(x) for x in self.scores)):
-            self.best = Fitness(sum(self.scores) / n, math.nan, n - 1)
+            self.best = Fitness(sum(self.scores) / n, math.nan, own - 1)
             self._refresh_se(width=n)
         return self.best
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from roska.config import ConfigError, MethodConfig, ScaleConfig, method_row
@@ -26,6 +26,19 @@ def mts(records: Iterable[Any]) -> float:
     """
     scores = [s for s in (_score(r) for r in records) if math.isfinite(s)]
     return max(scores) if scores else float("nan")
+
+
+def final_window(records: Sequence[Any], fraction: float = 0.1) -> float:
+    """The mean task score of the last ``fraction`` of ``records`` (at least one epoch).
+
+    ``ceil(fraction * n)`` epochs; ``nan`` for no records or no finite score among them.
+    """
+    n = len(records)
+    if n == 0:
+        return float("nan")
+    tail = [s for s in (_score(r) for r in records[n - max(1, math.ceil(fraction * n)):])
+            if math.isfinite(s)]
+    return sum(tail) / len(tail) if tail else float("nan")
 
 
 def hns(mts_method: float, mts_sparse: float, mts_human: float) -> float:

@@ -370,6 +370,9 @@ class TrialRecord(Record):
             the maximiser was already evaluated), ``"gap"`` (midpoint of the widest gap, if the
             grid is exhausted), ``"uniform"`` or ``"fixed"``.
         acq_value (float | None): log-EI at ``alpha`` when chosen by the acquisition, else None.
+        se (float): the standard error of ``score`` as given by the callback (known observation
+            noise, used by SC-BO's GP); NaN when unknown. Written as null when NaN, and records
+            written before this field existed read back with NaN.
     """
 
     alpha: float
@@ -379,6 +382,7 @@ class TrialRecord(Record):
     index: int = 0
     kind: str = ""
     acq_value: float | None = None
+    se: float = math.nan
 
 
 @dataclasses.dataclass
@@ -423,9 +427,19 @@ class JobResult(FileRecord):
         records: per-epoch records (``EpochRecord.to_dict()``) of the policy's lineage in this
             job: the best trial's epochs (search jobs), then the training after it.
         search: the alpha search, for jobs that evolve a policy.
-        state_path: the trained state (``state.pt``), when ok.
+        state_path: the kept state (``state.pt``), when ok: under ``policy.keep=best`` the one
+            its fitness scored, the state after the first :attr:`best_epoch` epochs of
+            :attr:`records`; under ``keep=last`` the state at the end.
         state_sha256: SHA-256 of ``state_path``'s bytes, recorded by the orchestrator when the
             result comes back (empty: not recorded yet); every use of the state verifies it.
+        last_state_path: the state at the end of training (``last.pt``) where it is not the
+            kept one: a winner's extension continues from it.
+        last_sha256: its SHA-256, as :attr:`state_sha256`.
+        fitness, fitness_se: the fitness of the job's epochs (:mod:`roska.fitness`; windows
+            and noise over the phase it continues) and its standard error.
+        best_epoch: epochs of :attr:`records` trained by the kept state (-1: unknown, records
+            of an older roska).
+        validation_frames: env steps of the validation rounds (``fitness=validation``).
         epochs, frames: every epoch and frame the job trained (all trials included).
         fault: whose fault a failure is: ``"candidate"`` (its reward or its training: raised,
             non-finite, too slow, over the memory ceiling, killed the worker; permanent, never
@@ -448,9 +462,22 @@ class JobResult(FileRecord):
     state_sha256: str = ""
     epochs: int = 0
     frames: int = 0
+    last_state_path: str | None = path_field()
+    last_sha256: str = ""
+    fitness: float = math.nan
+    fitness_se: float = math.nan
+    best_epoch: int = -1
+    validation_frames: int = 0
 
     def __post_init__(self) -> None:
         self.records = [epoch_record(r) for r in self.records]
+
+    @property
+    def end_state(self) -> tuple[str | None, str]:
+        """The state at the end of training and its SHA-256 (what a continuation starts from)."""
+        if self.last_state_path:
+            return self.last_state_path, self.last_sha256
+        return self.state_path, self.state_sha256
 
     @property
     def mts(self) -> float:
@@ -529,6 +556,8 @@ class BestRecord(FileRecord):
     batch: int = 0
     reward: RewardSpec | None = None
     code_path: str | None = path_field()
+    se: float = math.nan
+    best_epoch: int = -1
 
 
 @dataclasses.dataclass
@@ -608,7 +637,17 @@ class Summary(FileRecord):
     Attributes:
         task, method, scale, seed: what ran.
         label: the method row's report name (``roska_fixed(alpha=0.5)``).
-        mts: the final policy's V (max per-epoch mean task score of its last training phase).
+        mts: the paper's MTS of the final policy: the max per-epoch mean task score of its last
+            training phase (up to its kept state), whatever the fitness.
+        fitness: the fitness every decision used (``mts``, ``smoothed``, ``validation``).
+        fitness_value, fitness_se: the final policy's fitness (its V) and standard error.
+        keep: ``policy.keep``: ``best`` (the scored state) or ``last``.
+        best_epoch: epochs of its job's records trained by the kept state (the job is the
+            last of ``best_history``'s batch: the winner's candidate job or its extension).
+        final_window: the mean task score of the last 10 % (at least one) of the kept
+            policy's last-phase epochs up to its kept state.
+        validation_frames: env steps of every validation round (``fitness=validation``),
+            beside ``tts_frames`` (which counts training only).
         tts_epochs, tts_frames: every epoch and frame the run trained (exact TTS).
         planned_tts_epochs: the TTS its method's schedule plans at its scale (equal to
             ``tts_epochs`` when nothing failed).
@@ -643,6 +682,13 @@ class Summary(FileRecord):
     seed: int = 0
     label: str = ""
     mts: float = math.nan
+    fitness: str = "mts"
+    fitness_value: float = math.nan
+    fitness_se: float = math.nan
+    keep: str = "last"
+    best_epoch: int = -1
+    final_window: float = math.nan
+    validation_frames: int = 0
     tts_epochs: int = 0
     tts_frames: int = 0
     planned_tts_epochs: int = 0
@@ -696,10 +742,15 @@ class Best:
         code_path: the reward's checked code (``None``: a built-in).
         code: that code's text ("" for a built-in).
         records: the epoch records of its last training phase (V is scored on them).
-        score: V.
+        score: V, its fitness.
         batch: the batch it won.
         lineage: epochs this policy trained in sequence, from its from-scratch start.
         state_sha256: SHA-256 of ``state_path``, verified before every use.
+        se: V's standard error.
+        best_epoch: epochs of its job's records trained by the kept state.
+        trained: epochs of :attr:`records` trained by the kept state (all under
+            ``policy.keep=last``).
+        scored: how many of :attr:`records` lead up to the epoch that scored it.
     """
 
     state_path: str
@@ -711,6 +762,10 @@ class Best:
     batch: int
     lineage: int = 0
     state_sha256: str = ""
+    se: float = math.nan
+    best_epoch: int = -1
+    trained: int = 0
+    scored: int = 0
 
 
 # -- a job's checkpoints (torch files: they hold tensors) --------------------------------------------
@@ -731,6 +786,10 @@ class PhaseCheckpoint:
         phase: the phase's epoch records so far.
         log_step: the logger's step at the last epoch (later steps are dropped on resume).
         trainer: :meth:`~roska.rl.trainer.PPOTrainer.resume_state` at the end of that epoch.
+        keeper: the phase's :class:`~roska.evolution.keep.Keeper` (its scores, best and kept
+            state), ``None`` in checkpoints of an older roska.
+        best_trial: the search's best trial (its states, records and fitness), if it searched.
+        validation_frames: env steps of the search's validation rounds.
     """
 
     job: str
@@ -741,6 +800,9 @@ class PhaseCheckpoint:
     phase: list[dict[str, Any]]
     log_step: int
     trainer: dict[str, Any]
+    keeper: dict[str, Any] | None = None
+    best_trial: dict[str, Any] | None = None
+    validation_frames: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         return {"format": CHECKPOINT_FORMAT, **dataclasses.asdict(self)}
@@ -782,7 +844,8 @@ def checkpoint_from_dict(d: Any) -> PhaseCheckpoint | SearchCheckpoint:
             return SearchCheckpoint(d["job"], list(d["trials"]), d["best"], d["best_policy"])
         return PhaseCheckpoint(d["job"], d["search"], list(d["records"]), int(d["epochs"]),
                                int(d["frames"]), list(d["phase"]), int(d["log_step"]),
-                               d["trainer"])
+                               d["trainer"], d.get("keeper"), d.get("best_trial"),
+                               int(d.get("validation_frames", 0)))
     except (KeyError, TypeError, ValueError) as err:
         raise ValueError(f"of layout {CHECKPOINT_FORMAT} but lacks {err}") from None
 

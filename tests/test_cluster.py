@@ -185,4 +185,4 @@ def test_a_reward_that_kills_its_ray_worker_is_a_failed_candidate(tmp_path, ray_
     assert "Ray worker training it died" in cands[0]["error"]
     crashed = json.loads((tmp_path / "jobs" / cands[0]["job"] / "result.json").read_text())
     assert crashed["fault"] == "candidate"
-    assert summary.mts == cands[1]["score"]
+    assert summary.fitness_value == cands[1]["score"]

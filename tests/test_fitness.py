@@ -39,13 +39,18 @@ def test_a_phase_shorter_than_the_window_is_its_mean():
     assert f.se == pytest.approx(math.sqrt((1 + 4) / 4) / math.sqrt(3))
 
 
-def test_history_continues_the_series():
+def test_history_continues_the_series_and_is_never_picked():
     whole = series_fitness(SPIKE + STEADY, SMOOTH4)
     tracker = FitnessTracker(SMOOTH4, history=SPIKE)
     picked = [tracker.add_epoch(s) for s in STEADY]
-    assert tracker.finish() == whole
-    # the windows that reach into STEADY: (1 + 1 + 1 + 1.6) / 4 = 1.15 ... 1.6 at epoch 11
-    assert whole.epoch == 11 and picked == [False, False, False, True, False, False, False, False]
+    own = tracker.finish()
+    # the windows reaching into STEADY: (1 + 1 + 1 + 1.6) / 4 = 1.15, 1.3, 1.45, then 1.6 at
+    # the 4th epoch after the history (index 3; 11 of the whole series)
+    assert whole.epoch == 11 and (own.value, own.epoch, own.se) == (whole.value, 3, whole.se)
+    assert picked == [True, True, True, True, False, False, False, False]
+    spike_later = FitnessTracker(MTS, history=[5.0])
+    spike_later.add_epoch(1.0)
+    assert (spike_later.finish().value, spike_later.finish().epoch) == (1.0, 0)
 
 
 def test_non_finite_scores_are_never_picked():

@@ -133,6 +133,8 @@ def test_a_baseline_trains_the_compared_rows_planned_epochs(tmp_path, overrides,
     run_dir = tmp_path / "run"
     p = _run(
         "task=ant", *overrides, "scale=smoke", "eval.episodes=0", "progress=false",
+        # the end state is kept: the policy trained the whole budget in sequence
+        "policy.keep=last",
         f"hydra.searchpath=[file://{conf}]", f"hydra.run.dir={run_dir}", cwd=ROOT,
     )
     assert p.returncode == 0, p.stderr[-3000:]
@@ -289,7 +291,8 @@ def test_run_level_records_in_tensorboard_and_csv(tmp_path):
         sorted(c["search"]["best_alpha"] for c in evolved))
     best = acc.Scalars("run/best_score")
     assert [b.step for b in best] == sorted(b.step for b in best)  # vs. cumulative epochs
-    assert best[-1].step == summary["tts_epochs"] and best[-1].value == pytest.approx(summary["mts"])
+    assert best[-1].step == summary["tts_epochs"]
+    assert best[-1].value == pytest.approx(summary["fitness_value"])  # V: the fitness
     tokens = acc.Scalars("llm/prompt_tokens")
     assert tokens[-1].value == llm["prompt_tokens"]
     assert any(t.startswith("run/best_reward") for t in tags["tensors"])

@@ -10,8 +10,12 @@
 # executor.kind=ray (the ray extra).
 defaults:
   - override /scale: cpu_${task}
+  - override /fitness: mts
   - override /hydra/launcher: joblib
 
+# the study's runs predate the fitness option: the paper's MTS decides, the end state is kept
+policy:
+  keep: last
 resume: auto
 results_dir: results/cpu
 mujoco_threads: 1

@@ -31,11 +31,20 @@ import torch
 from tensorboard.compat.proto.event_pb2 import Event, SessionLog
 from torchrl.record.loggers import TensorboardLogger
 
-from roska.config import MethodConfig, PPOConfig, TaskConfig
+from roska.config import FitnessConfig, MethodConfig, PPOConfig, TaskConfig
 from roska.envs import task_class
 from roska.envs.card import TaskCard
-from roska.evolution.policy import TrainedPolicy, evolve_policy, fresh_init_state
+from roska.evolution.keep import Keeper, Validate, validator
+from roska.evolution.policy import (
+    Objective,
+    TrainedPolicy,
+    evolve_policy,
+    fitness_objective,
+    fresh_init_state,
+    window_objective,
+)
 from roska.evolution.search import EvalResult, Evaluate, search_for
+from roska.fitness import Fitness, beats
 from roska.records import (
     JobResult,
     PhaseCheckpoint,
@@ -93,6 +102,12 @@ class TrainJob:
             phase, after an epoch), a checkpoint (:data:`CHECKPOINT`) is written every this
             many seconds (0: none); a job started again in the same directory continues from
             it (:func:`run_job`).
+        fitness: the fitness its epochs are scored by (:mod:`roska.fitness`).
+        keep: ``best`` keeps the state the fitness scored (``state.pt``; the end state is
+            ``last.pt``), ``last`` the end state (:class:`~roska.config.PolicyConfig`).
+        history: task scores of the phase this job continues (a winner's extension continues
+            its candidate's records): windows and noise run over them.
+        validation_seed: the run's seed, which picks the validation episodes.
     """
 
     key: str
@@ -111,6 +126,10 @@ class TrainJob:
     logger: str = "none"
     reward_max_step_ms: float = 0.0
     checkpoint_s: float = 0.0
+    fitness: FitnessConfig = dataclasses.field(default_factory=FitnessConfig)
+    keep: str = "last"
+    history: list[float] = dataclasses.field(default_factory=list)
+    validation_seed: int = 0
 
 
 #: a job's checkpoint (of its alpha search or its final training phase), in its directory (removed
@@ -275,7 +294,7 @@ class _JobRun:
     """One run of a job: resume or start (alpha search, start state), train, save.
 
     Holds what the job's result accumulates: the records and counts before the final phase,
-    the search's record, and the trainer of the final phase.
+    the search's record and best trial, the trainer of the final phase and its keeper.
     """
 
     def __init__(self, job: TrainJob, progress: Callable[[float], None] | None) -> None:
@@ -283,21 +302,43 @@ class _JobRun:
         self.on_epoch = None if progress is None else (lambda rec: progress(rec.wall_s))
         self.records: list[dict[str, Any]] = []
         self.search: SearchRecord | None = None
-        self.epochs = self.frames = 0
+        self.best_trial: TrainedPolicy | None = None
+        self.epochs = self.frames = self.validation_frames = 0
         self.trainer: PPOTrainer | None = None
+        self.keeper: Keeper | None = None
         self.code_reward: RewardFunction | None = None
+        self._validate: Validate | None = None
+        self._eval_task: Any = None
 
     def make_trainer(self, logger: Any = None) -> PPOTrainer:
         """A trainer of the job's task, reward, PPO config and seed."""
         job = self.job
-        # task_class imports task.module first: a worker process starts without your task
-        task = task_class(job.task.name, job.task.module)(
-            num_envs=job.num_envs, seed=job.seed, nthread=job.mujoco_threads, **job.task.kwargs,
-        )
+        task = self._task(job.num_envs, job.seed)
         reward = (self.code_reward if self.code_reward is not None
                   else builtin_reward(job.reward.name, task))
         return PPOTrainer(task, reward, job.ppo, seed=job.seed, logger=logger,
                           on_epoch=self.on_epoch, reward_max_step_ms=job.reward_max_step_ms)
+
+    def _task(self, num_envs: int, seed: int | None) -> Any:
+        job = self.job
+        # task_class imports task.module first: a worker process starts without your task
+        return task_class(job.task.name, job.task.module)(
+            num_envs=num_envs, seed=seed, nthread=job.mujoco_threads, **job.task.kwargs,
+        )
+
+    def make_keeper(self, trainer: PPOTrainer, epochs: int,
+                    history: list[float] | None = None,
+                    state: dict[str, Any] | None = None) -> Keeper:
+        """The keeper of one training phase of this job (a trial, or the final phase)."""
+        f = self.job.fitness
+        if f.name == "validation" and self._validate is None:
+            self._eval_task = self._task(min(f.episodes, 16), None)
+            self._validate = validator(self._eval_task, self.job.ppo, f.episodes,
+                                       self.job.validation_seed)
+        keeper = Keeper(trainer, f, self.job.keep == "best", epochs,
+                        history=self.job.history if history is None else history,
+                        validate=self._validate, state=state)
+        return keeper
 
     def run(self) -> JobResult:
         self.out.mkdir(parents=True, exist_ok=True)
@@ -316,16 +357,38 @@ class _JobRun:
             if self.search is None and hasattr(err, "trials"):
                 self.epochs += sum(t.epochs for t in err.trials)
                 self.frames += sum(t.frames for t in err.trials)
-        state_path = None
+        result = JobResult(
+            key=self.job.key, status=status, reason=reason, fault=fault, records=self.records,
+            search=self.search, epochs=self.epochs, frames=self.frames,
+        )
         if self.trainer is not None:
             if status == "ok":
-                state_path = str(self.out / "state.pt")
-                self.trainer.save(state_path)
+                self._save(result)
             self.trainer.close()
-        return JobResult(
-            key=self.job.key, status=status, reason=reason, fault=fault, records=self.records,
-            search=self.search, state_path=state_path, epochs=self.epochs, frames=self.frames,
-        )
+        if self._eval_task is not None:
+            self._eval_task.close()
+        result.validation_frames = self.validation_frames + (
+            self.keeper.validation_frames if self.keeper is not None else 0)
+        return result
+
+    def _save(self, result: JobResult) -> None:
+        """``state.pt`` (the kept state) and, where it differs, ``last.pt`` (the end state)."""
+        trainer, keeper = self.trainer, self.keeper
+        assert trainer is not None and keeper is not None
+        fit, kept, offset = keeper.fitness(), keeper.kept, len(self.records) - keeper.done
+        trial = self.best_trial
+        if trial is not None and beats(trial.fitness, fit):
+            fit, kept, offset = trial.fitness, trial.kept, 0
+        result.fitness, result.fitness_se = fit.value, fit.se
+        result.state_path = str(self.out / "state.pt")
+        if kept is None:  # policy.keep=last, or no epoch was ever picked
+            trainer.save(result.state_path)
+            result.best_epoch = len(self.records)
+            return
+        _atomic_save(kept, Path(result.state_path))
+        result.best_epoch = offset + fit.state_epochs
+        result.last_state_path = str(self.out / "last.pt")
+        trainer.save(result.last_state_path)
 
     def _resume(self, ckpt: PhaseCheckpoint) -> list[dict[str, Any]]:
         """The trainer as the checkpoint left it; returns the phase's records so far."""
@@ -333,12 +396,21 @@ class _JobRun:
             self.search = SearchRecord.from_json(ckpt.search)
         self.records = list(ckpt.records)
         self.epochs, self.frames = ckpt.epochs, ckpt.frames
+        self.validation_frames = ckpt.validation_frames
+        if ckpt.best_trial is not None:
+            self.best_trial = _trial_from_dict(ckpt.best_trial)
         truncate_csv_scalars(self.out, ckpt.log_step)
         logger = make_logger_for(self.job.logger, self.out)
         purge_tensorboard_after(logger, ckpt.log_step)
         self.trainer = self.make_trainer(logger)
         self.trainer.load_resume_state(ckpt.trainer)
+        self.keeper = self.make_keeper(self.trainer, self.job.epochs, self._history(),
+                                       state=ckpt.keeper)
         return list(ckpt.phase)
+
+    def _history(self) -> list[float]:
+        """Task scores of the phase before the final training: the job's, then its best trial's."""
+        return list(self.job.history) + [float(r["task_score"]) for r in self.records]
 
     def _start(self, searched: SearchCheckpoint | None) -> float | None:
         """The final phase's trainer, from scratch, the start state or the search's best.
@@ -353,7 +425,16 @@ class _JobRun:
         self.trainer = self.make_trainer(make_logger_for(job.logger, self.out))
         if start is not None:
             self.trainer.load_state_dict(start)
+        self.keeper = self.make_keeper(self.trainer, job.epochs, self._history())
         return since
+
+    def _objective(self) -> Objective:
+        """``s(alpha)``: under ``mts`` the paper's window mean, else the trial's fitness."""
+        plan = self.job.search
+        assert plan is not None
+        if self.job.fitness.name == "mts":
+            return window_objective(plan.method.score_window or max(1, plan.epochs // 4))
+        return fitness_objective
 
     def _search(self, start: Any, searched: SearchCheckpoint | None) -> tuple[Any, float]:
         """Run the alpha search (replaying ``searched``'s trials); returns its best state."""
@@ -364,10 +445,13 @@ class _JobRun:
         init = fresh_init_state(job.card.observation_dim, job.card.action_dim, job.ppo,
                                 plan.init_seed)
 
+        def keeper(trainer: PPOTrainer, epochs: int) -> Keeper:
+            return self.make_keeper(trainer, epochs, history=[])
+
         def search(trials: _SearchCheckpointer) -> Any:
             return evolve_policy(search_for(plan.method, job.seed), self.make_trainer, start,
                                  init, plan.epochs, plan.method.score_window or None,
-                                 around=trials)
+                                 around=trials, keeper=keeper, objective=self._objective())
 
         trials = _SearchCheckpointer(job, searched)
         try:
@@ -378,18 +462,24 @@ class _JobRun:
             res = search(trials)
         self.search = SearchRecord.from_json(res.to_dict())
         self.epochs, self.frames = res.total_epochs, res.total_frames
+        self.validation_frames = trials.validation_frames
+        self.best_trial = res.best_state
         self.records = [r.to_dict() for r in res.best_state.records]
         return res.best_state.state, trials.last
 
     def _train(self, phase: list[dict[str, Any]], since: float | None) -> tuple[str, str]:
         """Train the final phase's remaining epochs; returns the status and the reason."""
-        trainer = self.trainer
-        assert trainer is not None
-        saver = _Checkpointer(self.job, trainer, self.search, self.records, self.epochs,
-                              self.frames, phase, since)
+        trainer, keeper = self.trainer, self.keeper
+        assert trainer is not None and keeper is not None
+        saver = _Checkpointer(self, phase, since)
         status, reason = "ok", ""
+
+        def callback(rec: EpochRecord) -> None:
+            keeper(rec)
+            saver(rec)
+
         try:
-            recs = trainer.learn(self.job.epochs - len(phase), callback=saver)
+            recs = trainer.learn(self.job.epochs - len(phase), callback=callback)
         except TrainingFailed as err:
             recs, status, reason = err.records, "failed", err.reason
         done = phase + [r.to_dict() for r in recs]
@@ -399,20 +489,35 @@ class _JobRun:
         return status, reason
 
 
+def _atomic_save(obj: Any, path: Path) -> None:
+    tmp = path.with_suffix(".tmp")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+
+
+def _trial_to_dict(t: TrainedPolicy) -> dict[str, Any]:
+    return {"state": t.state, "records": [r.to_dict() for r in t.records], "kept": t.kept,
+            "fitness": t.fitness.to_dict(), "validation_frames": t.validation_frames}
+
+
+def _trial_from_dict(d: dict[str, Any]) -> TrainedPolicy:
+    fit = Fitness.from_dict(d["fitness"]) if d.get("fitness") else Fitness()
+    return TrainedPolicy(d["state"], [EpochRecord(**r) for r in d["records"]], d.get("kept"),
+                         fit, int(d.get("validation_frames", 0)))
+
+
 class _Checkpointer:
     """``learn``'s callback: every ``job.checkpoint_s`` seconds, the job's checkpoint.
 
-    It holds what the job's result needs besides the final phase (the search, the records
-    and counts before the phase) and the phase's records so far, with the trainer's
-    :meth:`~roska.rl.trainer.PPOTrainer.resume_state` at the end of the last epoch.
+    It writes what the job's result needs besides the final phase (the search and its best
+    trial, the records and counts before the phase), the phase's records so far, its keeper
+    and the trainer's :meth:`~roska.rl.trainer.PPOTrainer.resume_state` at the end of the
+    last epoch.
     """
 
-    def __init__(self, job: TrainJob, trainer: PPOTrainer, search: SearchRecord | None,
-                 records: list[dict[str, Any]], epochs: int, frames: int,
-                 phase: list[dict[str, Any]], since: float | None = None) -> None:
-        self.job, self.trainer = job, trainer
-        self.search = None if search is None else search.to_json()
-        self.records, self.epochs, self.frames = list(records), epochs, frames
+    def __init__(self, run: _JobRun, phase: list[dict[str, Any]],
+                 since: float | None = None) -> None:
+        self.run, self.job = run, run.job
         self.phase = list(phase)
         self.last = time.monotonic() if since is None else since
 
@@ -422,9 +527,14 @@ class _Checkpointer:
             return  # none asked for, or the phase is over: the result follows
         if time.monotonic() - self.last < self.job.checkpoint_s:
             return
+        r = self.run
+        assert r.trainer is not None and r.keeper is not None
         _write_checkpoint(self.job, PhaseCheckpoint(
-            job_fingerprint(self.job), self.search, self.records, self.epochs, self.frames,
-            self.phase, self.trainer.frames, self.trainer.resume_state()))
+            job_fingerprint(self.job), None if r.search is None else r.search.to_json(),
+            list(r.records), r.epochs, r.frames, self.phase, r.trainer.frames,
+            r.trainer.resume_state(), keeper=r.keeper.state(),
+            best_trial=None if r.best_trial is None else _trial_to_dict(r.best_trial),
+            validation_frames=r.validation_frames))
         self.last = time.monotonic()
 
 
@@ -462,6 +572,7 @@ class _SearchCheckpointer:
         self.best: int | None = None if done is None else done.best
         self.best_policy: dict[str, Any] | None = None if done is None else done.best_policy
         self.asked = 0
+        self.validation_frames = 0
         self.last = time.monotonic()
 
     def __call__(self, evaluate: Evaluate) -> Evaluate:
@@ -476,9 +587,10 @@ class _SearchCheckpointer:
                     )
                 policy = None
                 if i == self.best and self.best_policy is not None:
-                    recs = [EpochRecord(**r) for r in self.best_policy["records"]]
-                    policy = TrainedPolicy(self.best_policy["state"], recs)
-                return EvalResult(t["score"], t["epochs"], t["frames"], policy)
+                    policy = _trial_from_dict(self.best_policy)
+                self.validation_frames += int(t.get("validation_frames", 0))
+                return EvalResult(t["score"], t["epochs"], t["frames"], policy,
+                                  se=float(t.get("se", math.nan)))
             res = evaluate(alpha)
             self._add(alpha, res)
             return res
@@ -487,13 +599,15 @@ class _SearchCheckpointer:
 
     def _add(self, alpha: float, res: EvalResult) -> None:
         score = float(res.score)
+        vframes = res.state.validation_frames if res.state is not None else 0
+        self.validation_frames += vframes
         self.trials.append({"alpha": alpha, "score": score, "epochs": int(res.epochs),
-                            "frames": int(res.frames)})
+                            "frames": int(res.frames), "se": float(res.se),
+                            "validation_frames": vframes})
         # the search's own rule (highest finite score, the first on ties)
         if math.isfinite(score) and (self.best is None or score > self.trials[self.best]["score"]):
             self.best = len(self.trials) - 1
-            self.best_policy = {"state": res.state.state,
-                                "records": [r.to_dict() for r in res.state.records]}
+            self.best_policy = _trial_to_dict(res.state)
         if self.job.checkpoint_s <= 0 or time.monotonic() - self.last < self.job.checkpoint_s:
             return
         _write_checkpoint(self.job, SearchCheckpoint(job_fingerprint(self.job), self.trials,

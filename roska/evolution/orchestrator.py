@@ -50,11 +50,12 @@ from roska.envs.card import TaskCard, task_card
 from roska.evolution.clock import RunClock
 from roska.evolution.executors import Executor, InProcessExecutor
 from roska.evolution.jobs import SearchPlan, TrainJob
-from roska.evolution.store import CheckpointError, RunStore, verify_state
+from roska.evolution.store import CheckpointError, RunStore, Store, verify_state
+from roska.fitness import Fitness, beats, task_scores
 from roska.llm.base import DesignRequest, Reply, RewardDesigner
 from roska.llm.factory import make_designer
 from roska.llm.prompts import design_request
-from roska.metrics import first_epochs, method_label, mts, planned_tts
+from roska.metrics import final_window, first_epochs, method_label, mts, planned_tts
 from roska.records import (
     BatchRecord,
     Best,
@@ -153,6 +154,8 @@ class CoEvolution:
         progress: a tqdm-like bar, advanced once per trained candidate.
         lock: the run directory's :class:`~roska.rundir.RunLock`, when the caller holds it
             already (``roska.main`` does); default: a new one, taken by :meth:`run`.
+        store: the run directory's :class:`~roska.evolution.store.Store` (default: a
+            :class:`~roska.evolution.store.RunStore` of ``run_dir`` with ``lock``).
 
     Raises:
         ValueError: ``lock`` is of another directory.
@@ -169,10 +172,11 @@ class CoEvolution:
         max_reasks: int = 3,
         progress: Any = None,
         lock: RunLock | None = None,
+        store: Store | None = None,
     ) -> None:
         self.cfg = cfg
         self.method = cfg.method
-        self.store = RunStore(run_dir, lock)
+        self.store: Store = store if store is not None else RunStore(run_dir, lock)
         self.run_dir = self.store.root
         self.card = card or task_card(cfg.task.name, cfg.task.kwargs, cfg.task.description)
         self.designer = designer if designer is not None else designer_for(cfg, self.run_dir)
@@ -186,7 +190,7 @@ class CoEvolution:
         self.candidates: list[CandidateRecord] = []
         self.llm_usage = LLMUsage()
         self.best_history: list[BestEntry] = []
-        self.extra_epochs = self.extra_frames = 0
+        self.extra_epochs = self.extra_frames = self.validation_frames = 0
         self.clock: RunClock | None = None  # while run() runs: every process's time (clock.json)
         self.actor_meta = policy_meta(cfg.task.name, dict(cfg.task.kwargs), cfg.ppo,
                                       self.card.observation_dim, self.card.action_dim,
@@ -293,7 +297,7 @@ class CoEvolution:
 
     # -- jobs ------------------------------------------------------------------------------------
     def _job(self, key: str, reward: RewardSpec, epochs: int, start: str | None = None,
-             search: SearchPlan | None = None) -> TrainJob:
+             search: SearchPlan | None = None, history: list[float] | None = None) -> TrainJob:
         c = self.cfg
         return TrainJob(
             key=key, task=c.task, ppo=c.ppo, num_envs=c.scale.num_envs,
@@ -302,6 +306,8 @@ class CoEvolution:
             start_state=start, search=search, torch_threads=c.ppo.update_threads,
             reward_max_step_ms=c.reward.max_step_ms, checkpoint_s=c.executor.checkpoint_s,
             logger="csv" if c.logger == "wandb" else c.logger,  # one W&B run per run, not job
+            fitness=c.fitness, keep=c.policy.keep, history=list(history or []),
+            validation_seed=c.seed,
         )
 
     def _map(self, jobs: list[TrainJob]) -> list[JobResult]:
@@ -317,8 +323,9 @@ class CoEvolution:
         results = self._map(jobs)
         for c, j, r in zip(cands, jobs, results, strict=True):
             c.job, c.epochs, c.frames, c.search = j.key, r.epochs, r.frames, r.search
+            self.validation_frames += r.validation_frames
             if r.status == "ok":
-                c.score = r.mts
+                c.score = r.fitness
             else:
                 c.status, c.error = "train_failed", r.reason
             if self.progress is not None:
@@ -326,22 +333,41 @@ class CoEvolution:
         return results
 
     def _extend(self, key: str, winner: CandidateRecord, result: JobResult, epochs: int) -> Best:
-        """Train the winner ``epochs`` more (``epochs == 0``: take it as it is)."""
+        """Train the winner ``epochs`` more (``epochs == 0``: take it as it is).
+
+        The extension continues the winner's training (from its end state; its fitness runs
+        over the winner's epochs too). Under ``policy.keep=best`` the kept state is the
+        winner's or the extension's, whichever fitness is higher; under ``last``, the end.
+        """
         assert winner.reward is not None and result.state_path is not None
         records = list(result.records)
-        state, digest = result.state_path, result.state_sha256
+        kept = Fitness(result.fitness, result.fitness_se)
+        state, digest, at, job = result.state_path, result.state_sha256, result.best_epoch, result
         if epochs > 0:
-            ext = self._map([self._job(key, winner.reward, epochs, start=state)])[0]
+            end, _ = result.end_state
+            ext = self._map([self._job(key, winner.reward, epochs, start=end,
+                                       history=task_scores(records))])[0]
             self._account(ext)
             if ext.status == "ok" and ext.state_path is not None:
                 records += ext.records
-                state, digest = ext.state_path, ext.state_sha256
+                new = Fitness(ext.fitness, ext.fitness_se)
+                better = beats(new, kept)
+                if better or self.cfg.policy.keep == "last":
+                    state, digest, at, job = ext.state_path, ext.state_sha256, ext.best_epoch, ext
+                if better:
+                    kept = new
+        start = len(records) - len(job.records)  # the kept job's first epoch in the phase
+        last = self.cfg.policy.keep == "last"
+        picked = at if self.cfg.fitness.name == "validation" else at + 1
         return Best(state, winner.reward, winner.code_path, self.store.read_code(winner.code_path),
-                    records, mts(records), winner.batch, state_sha256=digest)
+                    records, kept.value, winner.batch, state_sha256=digest, se=kept.se,
+                    best_epoch=at, trained=len(records) if last else start + at,
+                    scored=len(records) if last else min(len(records), start + picked))
 
     def _account(self, r: JobResult) -> None:
         self.extra_epochs += r.epochs
         self.extra_frames += r.frames
+        self.validation_frames += r.validation_frames
 
     def _jobs_for(self, batch: int, ok: list[CandidateRecord], best: Best | None,
                   dp_round: int) -> list[TrainJob]:
@@ -382,7 +408,7 @@ class CoEvolution:
     def _run(self) -> Summary:
         """Algorithm 1: per batch, ask (or reuse) rewards, train them, select, save."""
         t0 = time.perf_counter()
-        self.extra_epochs = self.extra_frames = 0
+        self.extra_epochs = self.extra_frames = self.validation_frames = 0
         best: Best | None = None
         feedback: Best | None = None
         dp_round = 0
@@ -429,11 +455,12 @@ class CoEvolution:
         ext = b(m.extend_first) if best is None else b(m.extend)
         cand_best = self._extend(f"b{batch:02d}_winner", winner, wres, ext)
         evolved = m.evolve and best is not None
-        cand_best.lineage = (best.lineage if evolved and best else 0) + len(cand_best.records)
+        cand_best.lineage = (best.lineage if evolved and best else 0) + cand_best.trained
         entry.winner, entry.winner_score = winner.name, cand_best.score
         entry.best_score_before = best.score if best else None
         entry.extension = f"b{batch:02d}_winner" if ext > 0 else None
-        new_best = best is None or cand_best.score > best.score
+        new_best = best is None or beats(Fitness(cand_best.score, cand_best.se),
+                                         Fitness(best.score, best.se), self.cfg.fitness.margin_se)
         if new_best:
             if best is not None and m.dynamic_population:
                 dp_round += 1
@@ -535,7 +562,11 @@ class CoEvolution:
         ev = self.evaluate(best)
         summary = Summary(
             task=c.task.name, method=c.method.name, scale=c.scale.name, seed=c.seed,
-            mts=best.score, tts_epochs=epochs, tts_frames=frames,
+            mts=mts(best.records), tts_epochs=epochs, tts_frames=frames,
+            fitness=c.fitness.name, fitness_value=best.score, fitness_se=best.se,
+            keep=c.policy.keep, best_epoch=best.best_epoch,
+            final_window=final_window(best.records[:best.scored]),
+            validation_frames=self.validation_frames,
             planned_tts_epochs=planned_tts(c.method, c.scale), sequential_epochs=best.lineage,
             frames_per_epoch=c.scale.num_envs * c.ppo.horizon, batches=len(batches),
             candidates=len(self.candidates),

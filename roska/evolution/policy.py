@@ -15,7 +15,9 @@ import torch
 
 from roska.config import PPOConfig
 from roska.evolution.fusion import fuse_policy_state
+from roska.evolution.keep import Keeper
 from roska.evolution.search import AlphaSearch, EvalResult, Evaluate, SearchResult
+from roska.fitness import Fitness
 from roska.rl.trainer import EpochRecord, PPOTrainer, TrainingFailed, build_actor_critic
 
 TrainerFactory = Callable[[], PPOTrainer]
@@ -47,10 +49,27 @@ def window_score(records: Sequence[EpochRecord], window: int) -> float:
 
 @dataclasses.dataclass
 class TrainedPolicy:
-    """A policy after an evaluation: its trainer state and the records of its training."""
+    """A policy after an evaluation: its trainer state and the records of its training.
+
+    Attributes:
+        state: the trainer's state at the end of the evaluation (training continues from it).
+        records: the evaluation's epoch records.
+        kept: the state its fitness scored (``policy.keep=best``), or ``None`` (the end).
+        fitness: the fitness of its epochs (:mod:`roska.fitness`).
+        validation_frames: env steps of its validation rounds.
+    """
 
     state: dict[str, Any]
     records: list[EpochRecord]
+    kept: dict[str, Any] | None = None
+    fitness: Fitness = dataclasses.field(default_factory=Fitness)
+    validation_frames: int = 0
+
+
+#: a trial's keeper: the trainer (at the fused start) and the trial's epochs -> its Keeper
+KeeperFactory = Callable[[PPOTrainer, int], Keeper]
+#: s(alpha) and its standard error, from a trial's records and fitness
+Objective = Callable[[Sequence[EpochRecord], Fitness], tuple[float, float]]
 
 
 def fused_start(best: dict[str, Any], init: dict[str, Any], alpha: float) -> dict[str, Any]:
@@ -66,36 +85,59 @@ def fused_start(best: dict[str, Any], init: dict[str, Any], alpha: float) -> dic
     return fused
 
 
+def window_objective(window: int) -> Objective:
+    """The paper's ``s(alpha)``: the mean of a trial's last ``window`` epochs, noise unknown."""
+    return lambda records, _fitness: (window_score(records, window), math.nan)
+
+
+def fitness_objective(records: Sequence[EpochRecord], fitness: Fitness) -> tuple[float, float]:
+    """``s(alpha)`` as the trial's fitness, with its standard error (SC-BO's known noise)."""
+    return fitness.value, fitness.se
+
+
 def make_evaluate(
     make_trainer: TrainerFactory,
     best: dict[str, Any],
     init: dict[str, Any],
     epochs: int,
     score_window: int,
+    keeper: KeeperFactory | None = None,
+    objective: Objective | None = None,
 ) -> Callable[[float], EvalResult]:
-    """The SC-BO objective: fuse at alpha, train ``epochs`` (T_BO), score by the window mean.
+    """The SC-BO objective: fuse at alpha, train ``epochs`` (T_BO), score the trial.
+
+    Args:
+        make_trainer: builds a trainer on the candidate reward.
+        best: ``theta_best``'s trainer state.
+        init: ``theta_0``.
+        epochs: T_BO.
+        score_window: the window of the default objective (:func:`window_objective`).
+        keeper: follows each trial's fitness and keeps its scored state (``None``: none).
+        objective: ``s(alpha)`` and its standard error (default: the window mean).
 
     A candidate whose reward turns non-finite scores ``nan`` (the search records it and never
     picks it); its completed epochs still count towards the budget.
     """
+    score = objective or window_objective(score_window)
 
     def evaluate(alpha: float) -> EvalResult:
         trainer = make_trainer()
         trainer.load_state_dict(fused_start(best, init, alpha))
+        k = keeper(trainer, epochs) if keeper is not None else None
         try:
-            records = trainer.learn(epochs)
+            records = trainer.learn(epochs, callback=k)
         except TrainingFailed as err:
             n = len(err.records)
             trainer.close()
             return EvalResult(math.nan, n, n * trainer.frames_per_epoch, None)
         state = trainer.state_dict()
         trainer.close()
-        return EvalResult(
-            window_score(records, score_window),
-            len(records),
-            len(records) * trainer.frames_per_epoch,
-            TrainedPolicy(state, records),
-        )
+        fit = k.fitness() if k is not None else Fitness()
+        value, se = score(records, fit)
+        policy = TrainedPolicy(state, records, k.kept if k is not None else None, fit,
+                               k.validation_frames if k is not None else 0)
+        return EvalResult(value, len(records), len(records) * trainer.frames_per_epoch, policy,
+                          se=se)
 
     return evaluate
 
@@ -108,6 +150,8 @@ def evolve_policy(
     epochs_bo: int,
     score_window: int | None = None,
     around: Callable[[Evaluate], Evaluate] | None = None,
+    keeper: KeeperFactory | None = None,
+    objective: Objective | None = None,
 ) -> SearchResult:
     """Search the fusion ratio for one candidate reward (Eq. 9).
 
@@ -121,11 +165,12 @@ def evolve_policy(
         score_window: epochs averaged into ``s(alpha)``; default a quarter of T_BO.
         around: wraps the objective before the search gets it (a job's checkpoint of its
             trials, :mod:`roska.evolution.jobs`); ``None``: the objective itself.
+        keeper, objective: as :func:`make_evaluate`.
 
     Returns:
         The search result; ``best_state`` is the :class:`TrainedPolicy` of the best alpha,
         from which training continues (the paper's +T_post epochs).
     """
     window = score_window if score_window is not None else max(1, epochs_bo // 4)
-    evaluate = make_evaluate(make_trainer, best, init, epochs_bo, window)
+    evaluate = make_evaluate(make_trainer, best, init, epochs_bo, window, keeper, objective)
     return search.run(evaluate if around is None else around(evaluate))

@@ -88,6 +88,13 @@ class Store(Protocol):
     """What the loop needs of a run directory (:class:`RunStore`; a test may pass another)."""
 
     root: Path
+    lock: RunLock
+    summary_file: Path
+    best_policy: Path
+    best_reward: Path
+
+    def clock(self) -> RunClock: ...
+    def check_config(self, cfg: Config) -> None: ...
 
     def stored_replies(self, batch: int, attempt: int) -> list[Reply] | None: ...
     def save_ask(self, batch: int, attempt: int, messages: Any, n: int,
@@ -282,25 +289,38 @@ class RunStore(RunLayout):
             stored.state_sha256 = digest
             stored.save(path)
         self._digests[str(state)] = digest
+        last = stored.last_state_path
+        if last:
+            if not Path(last).is_file() or (stored.last_sha256
+                                            and sha256_file(last) != stored.last_sha256):
+                return f"its end state {last} is missing or damaged"
+            self._digests[str(last)] = stored.last_sha256 or sha256_file(last)
         return None
 
     def seal(self, job: TrainJob, result: JobResult) -> None:
-        """Record the SHA-256 of a returned result's state (in ``result.json`` too).
+        """Record the SHA-256 of a returned result's states (in ``result.json`` too).
 
         Raises:
             CheckpointError: the job reported a state that is not there.
         """
         if result.status != "ok" or not result.state_path:
             return
-        if not result.state_sha256:
-            if not Path(result.state_path).is_file():
-                raise CheckpointError(
-                    f"{result.state_path}: job {job.key} reported this trained state, which is "
-                    f"not there; delete {job.out_dir} and resume the run to train it again"
-                )
-            result.state_sha256 = sha256_file(result.state_path)
+        changed = False
+        for path, field in ((result.state_path, "state_sha256"),
+                            (result.last_state_path, "last_sha256")):
+            if not path:
+                continue
+            if not getattr(result, field):
+                if not Path(path).is_file():
+                    raise CheckpointError(
+                        f"{path}: job {job.key} reported this trained state, which is not "
+                        f"there; delete {job.out_dir} and resume the run to train it again"
+                    )
+                setattr(result, field, sha256_file(path))
+                changed = True
+            self._digests[str(path)] = getattr(result, field)
+        if changed:
             result.save(self.result_file(Path(job.out_dir)))
-        self._digests[str(result.state_path)] = result.state_sha256
 
     def verify(self, state_path: str, digest: str | None = None) -> None:
         """Check a trained state against its recorded SHA-256 (``digest``, or the sealed one).
@@ -331,7 +351,8 @@ class RunStore(RunLayout):
         if best.code_path:
             shutil.copyfile(best.code_path, self.best_reward)
         BestRecord(score=best.score, batch=best.batch, reward=best.reward,
-                   code_path=best.code_path).save(self.best_record)
+                   code_path=best.code_path, se=best.se,
+                   best_epoch=best.best_epoch).save(self.best_record)
 
     def best_state(self, best: Best) -> tuple[dict[str, Any], str]:
         """``best/policy.pt``, verified to be ``best``'s state, and its SHA-256.

@@ -20,6 +20,7 @@ per-step limit (``reward.max_step_ms``).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import multiprocessing as mp
@@ -29,7 +30,7 @@ import statistics
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable, Collection, Sequence
+from collections.abc import Callable, Collection, Iterator, Sequence
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
@@ -159,19 +160,36 @@ def start_spawned(proc: Any) -> None:
     A spawned child first sets the parent's default start method; in a worker of Hydra's
     joblib launcher that is loky's own (``"loky"``), which the child cannot find, and it dies
     at start-up. For the duration of the start the default is then ``spawn``.
+
+    The child starts with SIGINT blocked: a Ctrl-C reaches the whole process group, and a
+    child still importing its modules (before its own code can ignore it) would print a
+    KeyboardInterrupt traceback under the run's one line. The signal mask is inherited across
+    ``fork`` and ``exec``; in this process SIGINT is only held back while the child starts
+    (a Ctrl-C then arrives right after, not lost).
     """
     method = mp.get_start_method(allow_none=True)
-    if method is None or method in mp.get_all_start_methods():
-        proc.start()
-        return
-    mp.set_start_method("spawn", force=True)
-    try:
-        proc.start()
-    finally:
+    with _sigint_blocked():
+        if method is None or method in mp.get_all_start_methods():
+            proc.start()
+            return
+        mp.set_start_method("spawn", force=True)
         try:
-            mp.set_start_method(method, force=True)
-        except ValueError:  # pragma: no cover - the method's module is gone
-            pass
+            proc.start()
+        finally:
+            try:
+                mp.set_start_method(method, force=True)
+            except ValueError:  # pragma: no cover - the method's module is gone
+                pass
+
+
+@contextlib.contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """SIGINT held back in this thread while the block runs (delivered when it ends)."""
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 class _Worker:

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 
 import pytest
 import torch
 
-from roska.config import MethodConfig, PPOConfig, TaskConfig
+from roska.config import FitnessConfig, MethodConfig, PPOConfig, TaskConfig
 from roska.envs.card import task_card
 from roska.evolution.jobs import (
     CHECKPOINT,
@@ -22,6 +23,7 @@ from roska.evolution.jobs import (
     run_job,
     truncate_csv_scalars,
 )
+from roska.fitness import FitnessTracker, series_fitness
 from roska.records import RewardSpec, SearchCheckpoint
 
 PPO = PPOConfig(horizon=8, minibatch_size=32, ppo_epochs=2, actor_hidden=[32], critic_hidden=[32])
@@ -247,3 +249,81 @@ def test_tensorboard_drops_the_killed_attempts_steps_after_the_checkpoint(tmp_pa
     shown, per_file = _tb_steps(tmp_path / "cut", "task_score")
     assert per_file[0] == [32, 64, 96, 128]  # the killed attempt logged epoch 4 ...
     assert shown == [32, 64, 96, 128, 160, 192]  # ... which TensorBoard shows once
+
+
+# -- the kept state is the scored state ----------------------------------------------------------
+def _scores(result) -> list[float]:
+    return [r["task_score"] for r in result.records]
+
+
+@pytest.mark.parametrize("fitness", [FitnessConfig(name="mts"),
+                                     FitnessConfig(name="smoothed", window=3)],
+                         ids=["mts", "smoothed"])
+def test_the_kept_state_is_bit_for_bit_the_state_of_the_fitness_epoch(tmp_path, fitness):
+    best = run_job(_job(tmp_path / "best", epochs=8, fitness=fitness, keep="best"))
+    want = series_fitness(_scores(best), fitness)
+    assert (best.fitness, best.fitness_se) == (want.value, want.se)
+    # a task score is collected by the state before its epoch's update: epoch t keeps the
+    # state after t epochs, which a job of t epochs ends with (same seed: same first t epochs)
+    assert best.best_epoch == want.epoch
+    assert best.last_state_path and Path(best.last_state_path).is_file()
+    short = run_job(_job(tmp_path / "short", epochs=best.best_epoch, fitness=fitness))
+    _state_equal(Path(best.state_path), Path(short.state_path))
+    last = run_job(_job(tmp_path / "last", epochs=8, fitness=fitness, keep="last"))
+    _state_equal(Path(best.last_state_path), Path(last.state_path))
+    assert last.best_epoch == 8 and last.last_state_path is None
+    assert _records(last) == _records(best)
+
+
+def test_validation_keeps_the_state_it_validated_and_counts_its_steps(tmp_path):
+    fitness = FitnessConfig(name="validation", every=3, episodes=4)
+    best = run_job(_job(tmp_path / "best", epochs=7, fitness=fitness, keep="best"))
+    # rounds after epochs 3, 6 and the last, 7: each 4 episodes of at most 12 steps on 4 copies
+    assert 0 < best.validation_frames <= 3 * 12 * 4 and best.validation_frames % 4 == 0
+    assert best.best_epoch in (3, 6, 7) and math.isfinite(best.fitness_se)
+    short = run_job(_job(tmp_path / "short", epochs=best.best_epoch))
+    _state_equal(Path(best.state_path), Path(short.state_path))
+
+
+def test_a_continued_phase_scores_its_windows_over_the_history(tmp_path):
+    fitness = FitnessConfig(name="smoothed", window=4)
+    first = run_job(_job(tmp_path / "a", epochs=6, fitness=fitness, keep="best"))
+    hist = _scores(first)
+    ext = run_job(_job(tmp_path / "b", epochs=4, fitness=fitness, keep="best", history=hist,
+                       start_state=first.last_state_path))
+    tracker = FitnessTracker(fitness, history=hist)
+    for s in _scores(ext):
+        tracker.add_epoch(s)
+    want = tracker.finish()
+    assert (ext.fitness, ext.best_epoch) == (want.value, want.epoch)
+
+
+@pytest.mark.parametrize("fitness", [FitnessConfig(name="smoothed", window=3),
+                                     FitnessConfig(name="validation", every=2, episodes=4)],
+                         ids=["smoothed", "validation"])
+def test_a_killed_job_resumes_to_the_same_kept_state(tmp_path, fitness):
+    kw = dict(fitness=fitness, keep="best")
+    whole = run_job(_job(tmp_path / "whole", **kw))
+    job = _job(tmp_path / "cut", checkpoint_s=1e-9, **kw)
+    with pytest.raises(Killed):
+        run_job(job, _killed_after(4))
+    resumed = run_job(job)
+    assert (resumed.fitness, resumed.fitness_se, resumed.best_epoch) == (
+        whole.fitness, whole.fitness_se, whole.best_epoch)
+    assert resumed.validation_frames == whole.validation_frames
+    _state_equal(Path(resumed.state_path), Path(whole.state_path))
+    _state_equal(Path(resumed.last_state_path), Path(whole.last_state_path))
+
+
+def test_a_search_job_keeps_its_best_trials_state_when_the_trial_scored_higher(tmp_path):
+    start = run_job(_job(tmp_path / "start", epochs=2))
+    card = task_card("ant", {"max_episode_steps": 12})
+    method = MethodConfig(name="roska", search="uniform", uniform_points=2)
+    kw = dict(start_state=start.state_path, card=card, epochs=3, keep="best",
+              fitness=FitnessConfig(name="mts"),
+              search=SearchPlan(method=method, epochs=3, init_seed=3))
+    res = run_job(_job(tmp_path / "s", **kw))
+    want = series_fitness(_scores(res), FitnessConfig(name="mts"))
+    # the phase is the best trial's 3 epochs, then 3 more: the fitness picks among all 6
+    assert len(res.records) == 6 and (res.fitness, res.best_epoch) == (want.value, want.epoch)
+    assert Path(res.state_path).is_file() and Path(res.last_state_path).is_file()

@@ -96,7 +96,7 @@ def test_roska_smoke_records(roska_run):
             best = e["winner_score"]
         else:
             assert e["outcome"].startswith("no improvement")
-    assert s["mts"] == pytest.approx(best)
+    assert s["fitness_value"] == pytest.approx(best)  # V: the fitness every decision used
     assert s["tts_epochs"] == _tts(cfg)  # nothing failed: exact, as planned
     assert (run_dir / "best" / "policy.pt").exists() and (run_dir / "best" / "reward.py").exists()
     assert any((run_dir / "rounds" / "b01" / "ask0").glob("*.reply.md"))

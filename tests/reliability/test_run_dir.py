@@ -31,6 +31,7 @@ from rundir_helpers import (
 import roska.main
 from roska.config import register_configs
 from roska.evolution.orchestrator import CheckpointError, CoEvolution, verify_state
+from roska.evolution.store import RunStore
 from roska.records import (
     CorruptRecord,
     JobResult,
@@ -286,15 +287,17 @@ def test_a_run_killed_in_an_alpha_search_replays_the_trials_it_finished(tmp_path
 
 
 def test_a_state_damaged_while_the_run_uses_it_is_a_clear_error(tmp_path, monkeypatch):
-    real_seal = CoEvolution._seal
+    real_seal = RunStore.seal
 
     def seal_then_damage(self, job, r):
         real_seal(self, job, r)
         if job.key != "b00_winner" and r.state_path:
-            with open(r.state_path, "ab") as f:
-                f.write(b"altered")
+            for path in (r.state_path, r.last_state_path):
+                if path:
+                    with open(path, "ab") as f:
+                        f.write(b"altered")
 
-    monkeypatch.setattr(CoEvolution, "_seal", seal_then_damage)
+    monkeypatch.setattr(RunStore, "seal", seal_then_damage)
     with pytest.raises(CheckpointError) as err:
         CoEvolution(cfg_for(*ROSKA), tmp_path).run()
     msg = str(err.value)
