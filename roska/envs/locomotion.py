@@ -356,7 +356,7 @@ class LocomotionTask(BatchedTask):
         ang_world = quat_rotate(quat, qvel[:, 3:6])
         root = torch.cat([qpos[:, 0:3], quat, qvel[:, 0:3], ang_world], dim=-1)
         dof_force = torch.from_numpy(self._qfrc[:, self._dadr]).float()
-        sensors = torch.tensor(self._sensordata[:, : 6 * self.num_feet], dtype=torch.float32)
+        sensors = torch.from_numpy(self._sensordata[:, : 6 * self.num_feet]).float()
         # Everything is recomputed from the raw MuJoCo arrays (copies not being reset are
         # unchanged since their last step, so they get the same values); only the potentials and
         # the actions carry history.
@@ -425,7 +425,10 @@ class LocomotionTask(BatchedTask):
         return self.torso_position[:, 2] < self.params.termination_height
 
 
+@functools.lru_cache(maxsize=16)
 def _basis(n: int, axis: int) -> torch.Tensor:
+    """``[n, 3]`` copies of the unit vector along ``axis`` (one tensor per ``(n, axis)``, read
+    only: quat_rotate does not write its inputs)."""
     v = torch.zeros(n, 3)
     v[:, axis] = 1.0
     return v

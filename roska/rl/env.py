@@ -76,15 +76,19 @@ class TaskEnv(EnvBase):
         score = out.task_score.unsqueeze(-1)
         term = out.terminated.unsqueeze(-1)
         trunc = out.truncated.unsqueeze(-1)
-        return TensorDict(
-            observation=out.observation,
-            task_score=score,
-            step_score=out.step_score.unsqueeze(-1),
-            unstable=out.unstable.unsqueeze(-1),
-            reward=score.clone(),
-            done=term | trunc,
-            terminated=term,
-            truncated=trunc,
+        # every entry is a fresh tensor of batch [N] built here: no per-entry validation
+        # (TensorDict's checks cost more than the rest of this method on a step of 32 copies)
+        return TensorDict._new_unsafe(
+            {
+                "observation": out.observation,
+                "task_score": score,
+                "step_score": out.step_score.unsqueeze(-1),
+                "unstable": out.unstable.unsqueeze(-1),
+                "reward": score.clone(),
+                "done": term | trunc,
+                "terminated": term,
+                "truncated": trunc,
+            },
             batch_size=self.batch_size,
         )
 

@@ -80,13 +80,19 @@ class UpdateBatch:
     def __len__(self) -> int:
         return self.observation.shape[0]
 
+    def fields(self) -> tuple[Tensor, ...]:
+        """The tensors themselves, in field order (``dataclasses.astuple`` would deep-copy
+        each of them: a clone of the epoch's data per call)."""
+        return (self.observation, self.action, self.log_prob, self.advantage,
+                self.value_target, self.state_value)
+
     def permuted(self, perm: Tensor) -> UpdateBatch:
         """All fields gathered in the order ``perm [B]`` (one gather per field)."""
-        return UpdateBatch(*(x.index_select(0, perm) for x in dataclasses.astuple(self)))
+        return UpdateBatch(*(x.index_select(0, perm) for x in self.fields()))
 
     def minibatches(self, size: int) -> Iterator[UpdateBatch]:
         """Consecutive views of ``size`` rows (a last partial minibatch is dropped)."""
-        fields = dataclasses.astuple(self)
+        fields = self.fields()
         for start in range(0, len(self) - size + 1, size):
             yield UpdateBatch(*(x[start : start + size] for x in fields))
 

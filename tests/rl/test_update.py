@@ -1,6 +1,7 @@
 """The update's loss equals torchrl's ClipPPOLoss, term by term and in its gradients, plus
 rl_games' bounds loss (torchrl has none: checked by hand)."""
 
+import dataclasses
 import math
 
 import pytest
@@ -194,3 +195,13 @@ def test_minibatches_cover_a_permutation_once():
     mbs = list(b.permuted(perm).minibatches(4))
     assert len(mbs) == 2  # the last partial minibatch (2 rows) is dropped, as before
     assert mbs[0].log_prob.tolist() == [3, 1, 4, 0] and mbs[1].log_prob.tolist() == [9, 2, 6, 5]
+
+
+def test_fields_are_the_dataclass_fields_in_order_and_not_copies():
+    n = 4
+    b = UpdateBatch(*(torch.full((n, 1), float(i)) for i in range(6)))
+    names = [f.name for f in dataclasses.fields(UpdateBatch)]
+    assert len(b.fields()) == len(names)
+    assert all(x is getattr(b, k) for x, k in zip(b.fields(), names, strict=True))  # in order
+    mb = next(b.minibatches(2))
+    assert mb.observation.data_ptr() == b.observation.data_ptr()  # views, no copies
