@@ -51,9 +51,6 @@ class ExportedPolicy(nn.Module):
         eps, clip: the normaliser's variance floor and bound.
     """
 
-    obs_loc: torch.Tensor
-    obs_std: torch.Tensor
-
     def __init__(self, mean_net: nn.Module, loc: torch.Tensor | None, var: torch.Tensor | None,
                  eps: float = 1e-8, clip: float = 5.0) -> None:
         super().__init__()
@@ -72,7 +69,9 @@ class ExportedPolicy(nn.Module):
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         x = obs.to(torch.float32)
         if self.normalize:
-            x = ((x - self.obs_loc) / self.obs_std).clamp(-self.clip, self.clip)
+            # buffers: nn.Module's stub types them Tensor | Module (TorchScript reads no casts)
+            x = ((x - self.obs_loc) / self.obs_std).clamp(  # type: ignore[operator]
+                -self.clip, self.clip)
         return self.mean_net(x).clamp(-1.0, 1.0)
 
 

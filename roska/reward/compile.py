@@ -62,8 +62,8 @@ from typing import TYPE_CHECKING, Any
 
 import torch
 
+import roska.reward.errors as errors
 from roska.procs import die_with_parent, limit_memory
-from roska.reward import errors
 from roska.reward.allowlist import GRAPH_OPS
 from roska.reward.checks import (
     RewardSignature,

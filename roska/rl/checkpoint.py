@@ -40,6 +40,7 @@ from roska.envs.base import BatchedTask
 from roska.envs.registry import import_task_module, make_task
 from roska.rl.actor_critic import DeterministicPolicy, GaussianActor
 from roska.rl.transforms import RunningObsNorm
+from roska.rundir import RunLayout
 
 #: version of the policy-file layout
 POLICY_FORMAT = 1
@@ -187,7 +188,7 @@ def _read(path: Path) -> Any:
 def _run_dir_of(path: Path) -> Path | None:
     """The run directory holding ``path`` (the nearest parent with a ``config.yaml``)."""
     for parent in path.resolve().parents:
-        if (parent / "config.yaml").is_file():
+        if RunLayout(parent).config_file.is_file():
             return parent
     return None
 
@@ -199,7 +200,7 @@ def _import_task_module_of(path: Path) -> None:
     if run is None:
         return
     try:
-        cfg = OmegaConf.load(run / "config.yaml")
+        cfg = OmegaConf.load(RunLayout(run).config_file)
         task = cfg.get("task") if isinstance(cfg, DictConfig) else None
         module = str((task.get("module") if isinstance(task, DictConfig) else None) or "")
     except Exception:  # an unreadable config is meta_from_run's to report
@@ -216,7 +217,7 @@ def _import_task_module_of(path: Path) -> None:
 def meta_from_run(run_dir: str | os.PathLike) -> dict[str, Any]:
     """:func:`policy_meta` of a run's policies, from its ``config.yaml`` (task, kwargs, PPO);
     the sizes from a one-copy instance of the task."""
-    cfg_path = Path(run_dir) / "config.yaml"
+    cfg_path = RunLayout(run_dir).config_file
     try:
         cfg = OmegaConf.to_container(OmegaConf.load(cfg_path), resolve=True)
         if not isinstance(cfg, dict):
@@ -249,12 +250,13 @@ def load_policy(path_or_run_dir: str | os.PathLike) -> LoadedPolicy:
             checkpoint or one that does not fit its description; the message names the file.
     """
     p = Path(path_or_run_dir)
-    if p.is_dir() and (p / "best" / ACTOR_FILE).is_file():
-        p = p / "best" / ACTOR_FILE
+    layout = RunLayout(p)
+    if p.is_dir() and layout.best_actor.is_file():
+        p = layout.best_actor
     if p.is_dir():
-        f = p / "best" / "policy.pt"
+        f = layout.best_policy
         if not f.is_file():
-            what = "a roska run directory" if (p / "config.yaml").is_file() else "not a roska run"
+            what = "a roska run directory" if layout.config_file.is_file() else "not a roska run"
             raise PolicyLoadError(
                 f"{p}: {what} without a best policy ({f} is missing; a run writes it when "
                 "its first candidate finishes)"
