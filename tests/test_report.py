@@ -870,3 +870,22 @@ def test_the_alphas_chosen_per_batch_winner_mean_and_candidate_range(tmp_path):
         assert "| task | method | n | batch 1 | all batches |" in text
         assert "| ant | roska | 2 | 0.70 (0.30–0.90) | 0.70 (0.30–0.90) |" in text
         assert "One alpha per candidate, not tabulated: ant roska_fixed." in text
+
+
+def test_validation_frames_get_their_own_column_only_where_runs_validated(tmp_path):
+    root = tmp_path / "runs"
+    for seed in (0, 1):
+        _baseline(root, "human", seed, 1.0)
+    md = build_report([root], tmp_path / "a").read_text()
+    assert "validation frames" not in md
+    path = root / "ant_human_smoke_seed1_0" / "summary.json"
+    s = Summary.load(path)
+    s.fitness, s.validation_frames = "validation", 2048
+    s.save(path)
+    md = build_report([root], tmp_path / "b").read_text()
+    header = next(line for line in md.splitlines() if "validation frames" in line)
+    row = next(line for line in md.splitlines() if line.startswith("| ant | human |")
+               and line.count("|") == header.count("|"))
+    cells = [c.strip() for c in row.split("|")]
+    col = [c.strip() for c in header.split("|")].index("validation frames")
+    assert cells[col] == "1,024 (0–2,048)"  # mean over the seeds, the range

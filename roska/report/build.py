@@ -227,11 +227,14 @@ def section_tts(runs: Sequence[Run], groups: Groups) -> list[str]:
         "training job counted; baselines: their one training run), mean over seeds (range in "
         "parentheses when seeds differ). The ratio is the mean TTS epochs over Eureka's mean for "
         "the same task and scale (— without Eureka runs); sequential epochs are those of the "
-        "final policy's own lineage. MTS and evaluation as in Table 1.",
+        "final policy's own lineage. MTS and evaluation as in Table 1. Runs whose fitness "
+        "validated policies (`fitness=validation`) add the env steps of those rounds "
+        "(`validation_frames`), which TTS frames do not count.",
         "",
     ]
     for scale in scales(runs):
         sub = [r for r in runs if r.scale == scale]
+        validated = any(r.summary.validation_frames for r in sub)
         rows = []
         for t in order_tasks({r.task for r in sub}):
             eureka, _, n_eu = mean_std(r.tts_epochs for r in groups.get((t, "eureka", scale), []))
@@ -242,16 +245,19 @@ def section_tts(runs: Sequence[Run], groups: Groups) -> list[str]:
                     f"{epochs / eureka:.2f}"
                     if n_eu and eureka > 0 and math.isfinite(epochs) else DASH
                 )
+                frames = [_count_cell([r.tts_frames for r in g])]
+                if validated:
+                    frames.append(_count_cell([r.summary.validation_frames for r in g]))
                 rows.append([
-                    t, m, len(g), _count_cell([r.tts_epochs for r in g]),
-                    _count_cell([r.tts_frames for r in g]), ratio,
+                    t, m, len(g), _count_cell([r.tts_epochs for r in g]), *frames, ratio,
                     _count_cell([r.sequential_epochs for r in g]),
                     *(_score_cell(groups, (t, m, scale), score, show_n=False)
                       for _, score in SCORES),
                 ])
         lines += [f"### scale={scale}", ""]
         lines += md_table(
-            ["task", "method", "n", "TTS epochs", "TTS frames", "TTS ratio (Eureka = 1)",
+            ["task", "method", "n", "TTS epochs", "TTS frames",
+             *(["validation frames"] if validated else []), "TTS ratio (Eureka = 1)",
              "sequential epochs", *(h for h, _ in SCORES)],
             rows,
         )
