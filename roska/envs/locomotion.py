@@ -356,7 +356,7 @@ class LocomotionTask(BatchedTask):
         ang_world = quat_rotate(quat, qvel[:, 3:6])
         root = torch.cat([qpos[:, 0:3], quat, qvel[:, 0:3], ang_world], dim=-1)
         dof_force = torch.from_numpy(self._qfrc[:, self._dadr]).float()
-        sensors = torch.from_numpy(self._sensordata[:, : 6 * self.num_feet]).float()
+        sensors = torch.tensor(self._sensordata[:, : 6 * self.num_feet], dtype=torch.float32)
         # Everything is recomputed from the raw MuJoCo arrays (copies not being reset are
         # unchanged since their last step, so they get the same values); only the potentials and
         # the actions carry history.
