@@ -304,9 +304,8 @@ def test_report_tables_hns_diffs_and_plots(sweep, tmp_path):
     assert not list(out.glob("alpha_*eureka*"))
 
 
-def test_a_fixed_ratio_has_its_search_table_and_no_plot(tmp_path):
-    """One alpha per candidate is nothing to plot (48 single points at scale=cpu)."""
-    root = tmp_path / "runs"
+def _fixed_alpha_run(root):
+    """A roska_fixed run: batch 0 from scratch, batch 1 one trial at alpha 1."""
     run = _CoRun(root, "roska_fixed", 0)
     run.batch(0, [(0, 1.0, _records(_ramp(10, 1.0)), 10, None)])
     one = _search(2.5, gp=False)
@@ -314,6 +313,13 @@ def test_a_fixed_ratio_has_its_search_table_and_no_plot(tmp_path):
     one.update(best_alpha=1.0, total_epochs=5, total_frames=5 * FPE)
     run.batch(1, [(0, 2.0, _records(_ramp(10, 2.5)), 10, one)])
     run.finish(20, eval_score=2.0, sequential=20)
+    return run
+
+
+def test_a_fixed_ratio_has_its_search_table_and_no_plot(tmp_path):
+    """One alpha per candidate is nothing to plot (48 single points at scale=cpu)."""
+    root = tmp_path / "runs"
+    _fixed_alpha_run(root)
     out = tmp_path / "rep"
     md = build_report([root], out).read_text()
     alpha = md[md.index("## Fusion-ratio searches"):md.index("## Reward evolution")]
@@ -855,13 +861,7 @@ def test_the_alphas_chosen_per_batch_winner_mean_and_candidate_range(tmp_path):
         run.batch(1, [(0, 2.0, _records(_ramp(10, 3.5)), 15, s_win),
                       (1, 2.5, _records(_ramp(10, 3.0)), 15, s_other)])
         run.finish(40, eval_score=3.0, sequential=20)
-    fixed = _CoRun(root, "roska_fixed", 0)
-    fixed.batch(0, [(0, 1.0, _records(_ramp(10, 1.0)), 10, None)])
-    one = _search(2.5, gp=False)
-    one["trials"] = [dict(one["trials"][0], alpha=1.0, score=2.5, kind="fixed")]
-    one.update(best_alpha=1.0, total_epochs=5, total_frames=5 * FPE)
-    fixed.batch(1, [(0, 2.0, _records(_ramp(10, 2.5)), 10, one)])
-    fixed.finish(20, eval_score=2.0, sequential=20)
+    _fixed_alpha_run(root)
     out = tmp_path / "rep"
     md = build_report([root], out).read_text()
     res = (out / "results.md").read_text()

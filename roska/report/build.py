@@ -22,7 +22,7 @@ from roska.report.plots import (
     plot_hns,
     plot_learning_curves,
 )
-from roska.report.readme import link_prefix, results_section
+from roska.report.readme import alpha_lines, link_prefix, results_section
 from roska.report.runs import (
     Curve,
     Run,
@@ -43,7 +43,6 @@ from roska.report.tables import (
     Groups,
     Paired,
     Score,
-    alpha_table,
     family_note,
     first_line,
     fmt_count,
@@ -434,36 +433,6 @@ def section_learning(runs: Sequence[Run], out: Path) -> list[str]:
 
 
 # -- alpha searches --------------------------------------------------------------------------
-def alpha_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
-    """The table of the alphas chosen per batch (:func:`~roska.report.tables.alpha_table`).
-
-    Args:
-        runs: the runs.
-        scale: the scale tabulated.
-        level: the markdown heading level of its title.
-
-    Returns:
-        The lines (none when no row of this scale searched a fusion ratio).
-    """
-    headers, rows, fixed = alpha_table(runs, scale)
-    if not rows:
-        return []
-    lines = [
-        f"{level} Alphas chosen per batch" + (f", scale={scale}" if level == "###" else ""),
-        "",
-        "Per row that searches the fusion ratio: the batch winner's chosen alpha (its "
-        "candidate's `search.best_alpha`), mean over seeds, and in parentheses the range of the "
-        "chosen alphas of every candidate of that batch in every seed (batch 0 trains from "
-        "scratch: no alpha).",
-        "",
-        *md_table(headers, rows),
-        "",
-    ]
-    if fixed:
-        lines += ["One alpha per candidate, not tabulated: " + ", ".join(fixed) + ".", ""]
-    return lines
-
-
 def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
     """The alpha trials and GP posterior of every evolved candidate, one PNG per run and batch.
 

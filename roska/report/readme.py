@@ -226,12 +226,22 @@ def _hns(runs: Sequence[Run], groups: Groups, scale: str) -> list[str]:
     ]
 
 
-def _alphas(runs: Sequence[Run], scale: str) -> list[str]:
+def alpha_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
+    """The table of the alphas chosen per batch (:func:`~roska.report.tables.alpha_table`).
+
+    Args:
+        runs: the runs.
+        scale: the scale tabulated.
+        level: the markdown heading level of its title (``###`` adds the scale to it).
+
+    Returns:
+        The lines (none when no row of this scale searched a fusion ratio).
+    """
     headers, rows, fixed = alpha_table(runs, scale)
     if not rows:
         return []
     lines = [
-        "#### Alphas chosen per batch",
+        f"{level} Alphas chosen per batch" + (f", scale={scale}" if level == "###" else ""),
         "",
         "The batch winner's chosen fusion ratio (its candidate's `search.best_alpha`), mean over "
         "seeds, and in parentheses the range of the chosen alphas of every candidate of that "
@@ -368,7 +378,7 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
                 "",
             ]
         lines += _table2(groups, sub, scale)
-        lines += _alphas(sub, scale)
+        lines += alpha_lines(sub, scale)
         lines += _table3(groups, sub, scale)
         lines += _hns(runs, groups, scale)
         lines += _cost(sub)
