@@ -172,6 +172,15 @@ def series_fitness(scores: Sequence[float], cfg: FitnessConfig) -> Fitness:
     return tracker.finish()
 
 
+def recorded_fitness(value: float, se: float, records: Sequence[Any],
+                     cfg: FitnessConfig) -> Fitness:
+    """A job's recorded fitness, or, for a result of a roska before the fitness (``nan``), the
+    task-score fitness of its records (``mts``: exactly the MTS it was selected by then)."""
+    if math.isfinite(value) or cfg.name == "validation":
+        return Fitness(value, se)
+    return series_fitness(task_scores(records), cfg)
+
+
 def task_scores(records: Iterable[Any]) -> list[float]:
     """The ``task_score`` of each epoch record (dicts or :class:`~roska.rl.trainer.EpochRecord`)."""
     out = []
@@ -181,4 +190,5 @@ def task_scores(records: Iterable[Any]) -> list[float]:
     return out
 
 
-__all__ = ["Fitness", "FitnessTracker", "beats", "noise_sd", "series_fitness", "task_scores"]
+__all__ = ["Fitness", "FitnessTracker", "beats", "noise_sd", "recorded_fitness", "series_fitness",
+           "task_scores"]

@@ -5,7 +5,14 @@ import math
 import pytest
 
 from roska.config import ConfigError, FitnessConfig
-from roska.fitness import Fitness, FitnessTracker, beats, noise_sd, series_fitness
+from roska.fitness import (
+    Fitness,
+    FitnessTracker,
+    beats,
+    noise_sd,
+    recorded_fitness,
+    series_fitness,
+)
 
 SPIKE = [1.0, 1.0, 1.0, 3.0, 1.0, 1.0, 1.0, 1.0]  # one good epoch
 STEADY = [1.6] * 8
@@ -84,3 +91,12 @@ def test_beats_with_a_margin_of_standard_errors():
 def test_bad_fitness_keys_name_the_key(key, value):
     with pytest.raises(ConfigError, match=f"fitness.{key}"):
         FitnessConfig(**{key: value}).validate()
+
+
+def test_a_result_of_an_older_roska_is_scored_from_its_records():
+    records = [{"task_score": s} for s in SPIKE]
+    assert recorded_fitness(2.0, 0.1, records, MTS) == Fitness(2.0, 0.1)
+    assert recorded_fitness(math.nan, math.nan, records, MTS) == series_fitness(SPIKE, MTS)
+    assert recorded_fitness(math.nan, math.nan, records, SMOOTH4).value == 1.5
+    assert math.isnan(recorded_fitness(math.nan, math.nan, records,
+                                       FitnessConfig(name="validation")).value)

@@ -51,7 +51,7 @@ from roska.evolution.clock import RunClock
 from roska.evolution.executors import Executor, InProcessExecutor
 from roska.evolution.jobs import SearchPlan, TrainJob
 from roska.evolution.store import CheckpointError, RunStore, Store, verify_state
-from roska.fitness import Fitness, beats, task_scores
+from roska.fitness import Fitness, beats, recorded_fitness, task_scores
 from roska.llm.base import DesignRequest, Reply, RewardDesigner
 from roska.llm.factory import make_designer
 from roska.llm.prompts import design_request
@@ -325,7 +325,7 @@ class CoEvolution:
             c.job, c.epochs, c.frames, c.search = j.key, r.epochs, r.frames, r.search
             self.validation_frames += r.validation_frames
             if r.status == "ok":
-                c.score = r.fitness
+                c.score = self._fitness(r).value
             else:
                 c.status, c.error = "train_failed", r.reason
             if self.progress is not None:
@@ -341,7 +341,7 @@ class CoEvolution:
         """
         assert winner.reward is not None and result.state_path is not None
         records = list(result.records)
-        kept = Fitness(result.fitness, result.fitness_se)
+        kept = self._fitness(result)
         state, digest, at, job = result.state_path, result.state_sha256, result.best_epoch, result
         if epochs > 0:
             end, _ = result.end_state
@@ -350,7 +350,7 @@ class CoEvolution:
             self._account(ext)
             if ext.status == "ok" and ext.state_path is not None:
                 records += ext.records
-                new = Fitness(ext.fitness, ext.fitness_se)
+                new = self._fitness(ext)
                 better = beats(new, kept)
                 if better or self.cfg.policy.keep == "last":
                     state, digest, at, job = ext.state_path, ext.state_sha256, ext.best_epoch, ext
@@ -363,6 +363,10 @@ class CoEvolution:
                     records, kept.value, winner.batch, state_sha256=digest, se=kept.se,
                     best_epoch=at, trained=len(records) if last else start + at,
                     scored=len(records) if last else min(len(records), start + picked))
+
+    def _fitness(self, r: JobResult) -> Fitness:
+        """A result's fitness (recomputed from its records where an older roska wrote none)."""
+        return recorded_fitness(r.fitness, r.fitness_se, r.records, self.cfg.fitness)
 
     def _account(self, r: JobResult) -> None:
         self.extra_epochs += r.epochs
