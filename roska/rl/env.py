@@ -53,43 +53,58 @@ class TaskEnv(EnvBase):
             shape=(n,),
         )
 
+    def reset_entries(self, mask: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """Reset copies ``mask [N]`` (bool; all when ``None``); the entries of every copy.
+
+        ``observation [N, O]`` is the whole batch's (the copies not reset keep theirs), the
+        scores ``[N, 1]`` are zeros and the done flags ``[N, 1]`` false.
+        """
+        obs = self.task.reset(mask)
+        n = self.batch_size
+        false = torch.zeros(*n, 1, dtype=torch.bool)
+        return {
+            "observation": obs,
+            "task_score": torch.zeros(*n, 1),
+            "step_score": torch.zeros(*n, 1),
+            "unstable": false.clone(),
+            "done": false,
+            "terminated": false.clone(),
+            "truncated": false.clone(),
+        }
+
+    def step_entries(self, action: torch.Tensor) -> dict[str, torch.Tensor]:
+        """One env step under ``action [N, A]``; the ``next`` entries, each ``[N, ...]``.
+
+        ``observation [N, O]`` (raw), ``task_score``, ``step_score``, ``reward`` (the task score,
+        which :class:`RewardTransform` replaces) ``[N, 1]``, ``unstable``, ``done``,
+        ``terminated``, ``truncated`` ``[N, 1]``; every one a fresh tensor.
+        """
+        out = self.task.step(action, human_reward=False)
+        score = out.task_score.unsqueeze(-1)
+        term = out.terminated.unsqueeze(-1)
+        trunc = out.truncated.unsqueeze(-1)
+        return {
+            "observation": out.observation,
+            "task_score": score,
+            "step_score": out.step_score.unsqueeze(-1),
+            "unstable": out.unstable.unsqueeze(-1),
+            "reward": score.clone(),
+            "done": term | trunc,
+            "terminated": term,
+            "truncated": trunc,
+        }
+
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None
         if tensordict is not None and "_reset" in tensordict.keys():
             mask = tensordict.get("_reset").reshape(-1)
-        obs = self.task.reset(mask)
-        n = self.batch_size
-        false = torch.zeros(*n, 1, dtype=torch.bool)
-        return TensorDict(
-            observation=obs,
-            task_score=torch.zeros(*n, 1),
-            step_score=torch.zeros(*n, 1),
-            unstable=false.clone(),
-            done=false,
-            terminated=false.clone(),
-            truncated=false.clone(),
-            batch_size=n,
-        )
+        return TensorDict(self.reset_entries(mask), batch_size=self.batch_size)
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        out = self.task.step(tensordict.get("action"), human_reward=False)
-        score = out.task_score.unsqueeze(-1)
-        term = out.terminated.unsqueeze(-1)
-        trunc = out.truncated.unsqueeze(-1)
         # every entry is a fresh tensor of batch [N] built here: no per-entry validation
         # (TensorDict's checks cost more than the rest of this method on a step of 32 copies)
         return TensorDict._new_unsafe(
-            {
-                "observation": out.observation,
-                "task_score": score,
-                "step_score": out.step_score.unsqueeze(-1),
-                "unstable": out.unstable.unsqueeze(-1),
-                "reward": score.clone(),
-                "done": term | trunc,
-                "terminated": term,
-                "truncated": trunc,
-            },
-            batch_size=self.batch_size,
+            self.step_entries(tensordict.get("action")), batch_size=self.batch_size
         )
 
     def _set_seed(self, seed: int | None) -> None:

@@ -16,9 +16,8 @@ from collections.abc import Callable
 from typing import Any
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import TensorDictBase
 from torch import Tensor, nn
-from torchrl.collectors import Collector
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 from torchrl.modules import ValueOperator
 from torchrl.objectives.value import GAE
@@ -29,6 +28,7 @@ from roska.rl.actor_critic import LOG_PROB_KEY, actor_critic_parameters
 from roska.rl.actor_critic import (  # re-exported: callers build the trainer's networks from here
     build_actor_critic as build_actor_critic,
 )
+from roska.rl.collector import RolloutCollector
 from roska.rl.env import make_env, obs_norm_transform, reward_transform
 from roska.rl.transforms import ReturnNormalizer, RewardFailure, RewardFunction, ValueNormalizer
 from roska.rl.update import ActorCriticForward, UpdateBatch, clip_ppo_loss
@@ -135,7 +135,8 @@ class _Denormalized(nn.Module):
 class PPOTrainer:
     """PPO on one batched task under a swappable reward.
 
-    The trainer owns the torchrl env stack (:func:`roska.rl.env.make_env`), a ``Collector`` that
+    The trainer owns the torchrl env stack (:func:`roska.rl.env.make_env`), a
+    :class:`~roska.rl.collector.RolloutCollector` (torchrl's ``Collector``'s data, bit for bit) that
     keeps episodes running across epochs and acts with :attr:`actor` (a
     :class:`~roska.rl.actor_critic.GaussianActor`), ``GAE``, the PPO loss
     (:func:`roska.rl.update.clip_ppo_loss`: ``ClipPPOLoss``'s terms and rl_games' bounds loss)
@@ -196,15 +197,7 @@ class PPOTrainer:
         self.reward_norm = (
             ReturnNormalizer(task.num_envs, cfg.gamma) if cfg.normalize_reward else None
         )
-        self.collector = Collector(
-            self.env,
-            self.actor,
-            frames_per_batch=self.frames_per_epoch,
-            total_frames=-1,
-            # reward terms change names when the reward is swapped: no preallocated buffers
-            use_buffers=False,
-            auto_register_policy_transforms=False,
-        )
+        self.collector = RolloutCollector(self.env, self.actor, cfg.horizon)
         self.epoch = 0
         self.frames = 0
         self.failed: str | None = None
@@ -221,7 +214,7 @@ class PPOTrainer:
     # -- training ----------------------------------------------------------------------------
     def collect(self) -> TensorDictBase:
         """One epoch's data ``[N, horizon]`` from the current policy (stochastic actions)."""
-        with torch_threads(1), set_exploration_type(ExplorationType.RANDOM), torch.no_grad():
+        with torch_threads(1), torch.no_grad():
             return self.collector.rollout()
 
     def minibatch_size(self, frames: int) -> int:
@@ -464,15 +457,12 @@ class PPOTrainer:
         config), loaded with it by :meth:`load_resume_state`, trains the next epochs exactly
         as this one would: the same records, bit for bit, bar the timings.
         """
-        carrier = self.collector._carrier  # torchrl keeps the running step here between rollouts
         trainer = self.state_dict()
         trainer["optim"] = copy.deepcopy(trainer["optim"])  # a snapshot, not Adam's live moments
         return {
             "trainer": trainer,
             "task": self.task.state_dict(),
-            "carrier": carrier.clone().to_dict(),
-            "carrier_batch": list(carrier.batch_size),
-            "traj_pool": self.collector._traj_pool.state_dict(),
+            **self.collector.state_dict(),  # carrier, carrier_batch, traj_pool
             "torch_rng": torch.get_rng_state(),
         }
 
@@ -484,22 +474,11 @@ class PPOTrainer:
                 :meth:`~roska.envs.base.BatchedTask.load_state_dict`), or its carried step does
                 not fit this env.
         """
-        carrier = TensorDict(state["carrier"], batch_size=state["carrier_batch"])
-        mine = self.collector._carrier
-        keys, own = ({str(k) for k in td.keys(True, True)} for td in (carrier, mine))
-        shapes = {str(k): v.shape for k, v in mine.items(True, True)}
-        # after a rollout it also holds the last action, which the next step overwrites
-        if not own <= keys or any(
-            v.shape != shapes[str(k)] for k, v in carrier.items(True, True) if str(k) in own
-        ):
-            raise ValueError(
-                "the checkpoint's carried step does not fit this env (entries "
-                f"{sorted(keys)} vs {sorted(own)}, or their shapes): another task or config"
-            )
+        collector = {k: state[k] for k in ("carrier", "carrier_batch", "traj_pool")}
+        self.collector.check_state(collector)
         self.task.load_state_dict(state["task"])
         self.load_state_dict(state["trainer"])
-        self.collector._carrier = carrier
-        self.collector._traj_pool.load_state_dict(state["traj_pool"])
+        self.collector.load_state_dict(collector)
         torch.set_rng_state(state["torch_rng"])
 
     def save(self, path: str | os.PathLike) -> None:
@@ -513,4 +492,4 @@ class PPOTrainer:
         self.load_state_dict(torch.load(os.fspath(path), weights_only=False))
 
     def close(self) -> None:
-        self.collector.shutdown()
+        """Release the trainer's resources (nothing is held open today; kept for callers)."""

@@ -132,16 +132,31 @@ class RewardTransform(Transform):
             for k, v in self._task.reward_state.items()
         }
 
-    def state_of(self, next_td: TensorDictBase) -> dict[str, Any]:
+    def _state(self, task_score: torch.Tensor, step_score: torch.Tensor) -> dict[str, Any]:
         """The reward function's input mapping after a step: :meth:`inputs` plus the step's
-        ``task_score`` and ``step_score`` ``[N]`` from ``next_td``."""
+        ``task_score`` and ``step_score`` as ``[N]``."""
         state = self.inputs()
-        state["task_score"] = next_td.get("task_score").reshape(next_td.batch_size)
-        state["step_score"] = next_td.get("step_score").reshape(next_td.batch_size)
+        state["task_score"] = task_score.reshape(self._num_envs)
+        state["step_score"] = step_score.reshape(self._num_envs)
         return state
 
-    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
-        state = self.state_of(next_tensordict)
+    def reward_of(
+        self, task_score: torch.Tensor, step_score: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The reward after a step, from the task's reward inputs and the step's scores.
+
+        Args:
+            task_score, step_score: the step's scores ``[N, 1]``.
+
+        Returns:
+            ``(reward [N, 1], reward_terms [N, K])``, float32.
+
+        Raises:
+            RewardFailure: the reward raised, changed torch's global state or its terms, or
+                took too long (:class:`RewardTooSlowError`).
+            NonFiniteRewardError: a value is NaN or inf as float32.
+        """
+        state = self._state(task_score, step_score)
         t0 = time.perf_counter()
         try:
             total, terms = self._call(self.reward, state)
@@ -153,7 +168,7 @@ class RewardTransform(Transform):
             ) from err
         if self.max_step_ms > 0:
             self._check_time((time.perf_counter() - t0) * 1e3)
-        bs = next_tensordict.batch_size
+        bs = torch.Size([self._num_envs])
         if list(terms) != self.term_names:
             raise RewardFailure(
                 f"reward {self.reward.name!r} returned the terms {list(terms)}, but "
@@ -171,6 +186,12 @@ class RewardTransform(Transform):
                 f"{int((~torch.isfinite(total)).sum())} of {total.numel()} copies"
                 + (f"; non-finite terms: {bad}" if bad else "")
             )
+        return total, stacked
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        total, stacked = self.reward_of(
+            next_tensordict.get("task_score"), next_tensordict.get("step_score")
+        )
         next_tensordict.set("reward", total)
         next_tensordict.set("reward_terms", stacked)
         return next_tensordict
@@ -252,11 +273,15 @@ class RunningObsNorm(Transform):
         y = (x.double() - self.loc) / torch.sqrt(self.var + self.eps)
         return y.clamp(-self.clip, self.clip).to(x.dtype)
 
-    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
-        obs = next_tensordict.get("observation")
+    def observe(self, obs: torch.Tensor) -> torch.Tensor:
+        """A step's observations ``[B, dim]``: merged into the statistics (unless
+        :attr:`frozen`), then returned normalised with them."""
         if not self.frozen:
             self.update(obs)
-        next_tensordict.set("observation", self.normalize(obs))
+        return self.normalize(obs)
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        next_tensordict.set("observation", self.observe(next_tensordict.get("observation")))
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
