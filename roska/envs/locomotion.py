@@ -36,12 +36,7 @@ from roska.envs.base import (
     with_overrides,
 )
 from roska.envs.torch_utils import (
-    euler_xyz,
-    normalize_angle,
-    quat_rotate,
-    quat_rotate_inverse,
     unscale,
-    wxyz_to_xyzw,
 )
 
 __all__ = [
@@ -347,36 +342,54 @@ class LocomotionTask(BatchedTask):
         self._ctrl[:] = self._ctrl_buf
 
     def _compute(self, ids: torch.Tensor | None) -> None:
+        # The arithmetic of IsaacGymEnvs' compute_*_observations (the source text), operation for
+        # operation, so every value is the same bit for bit. The exactly rounded ones (+, -, *,
+        # /, copies, casts) run in numpy, which costs a fraction of a torch call at these sizes;
+        # the others (cross products, sums, norms, atan2, sin, cos, %) stay torch's, on tensors
+        # of the same layouts. Every field is a new tensor each step (callers keep them).
         p = self.params
-        qpos = torch.from_numpy(self._qpos).float()
-        qvel = torch.from_numpy(self._qvel).float()
-        quat = wxyz_to_xyzw(qpos[:, 3:7])
+        n = self.num_envs
+        qpos, qvel = self._qpos, self._qvel
+        root = np.empty((n, 13), np.float32)
+        root[:, 0:3] = qpos[:, 0:3]
+        root[:, 3:6] = qpos[:, 4:7]  # MuJoCo's (w, x, y, z) as (x, y, z, w)
+        root[:, 6] = qpos[:, 3]
+        root[:, 7:10] = qvel[:, 0:3]
+        quat = root[:, 3:7]
         # MuJoCo's free joint gives the angular velocity in the body frame; IsaacGym's root
-        # state holds it in the world frame.
-        ang_world = quat_rotate(quat, qvel[:, 3:6])
-        root = torch.cat([qpos[:, 0:3], quat, qvel[:, 0:3], ang_world], dim=-1)
-        dof_force = torch.from_numpy(self._qfrc[:, self._dadr]).float()
-        sensors = torch.tensor(self._sensordata[:, : 6 * self.num_feet], dtype=torch.float32)
+        # state holds it in the world frame. The up and forward axes are rotated with it.
+        vecs = np.empty((3, n, 3), np.float32)
+        vecs[0] = qvel[:, 3:6]
+        vecs[1:] = _AXES
+        rotated = _rotate(quat, vecs)
+        root[:, 10:13] = rotated[0]
+        local = _rotate(quat, np.stack((root[:, 7:10], root[:, 10:13])), inverse=True)
         # Everything is recomputed from the raw MuJoCo arrays (copies not being reset are
         # unchanged since their last step, so they get the same values); only the potentials and
         # the actions carry history.
-        self.root_states = root
-        self.dof_pos = qpos[:, self._qadr_t]
-        self.dof_vel = qvel[:, self._dadr_t]
-        self.dof_force = dof_force
-        self.sensor_force_torques = sensors
-        if ids is not None:
-            self.actions = self.actions.clone()
-            self.actions[ids] = 0.0
-        r = self.root_states
+        r = self.root_states = torch.from_numpy(root)
         self.torso_position = r[:, 0:3]
         self.torso_rotation = r[:, 3:7]
         self.velocity = r[:, 7:10]
         self.ang_velocity = r[:, 10:13]
-        to_target64 = self.targets.double() - torch.from_numpy(self._qpos[:, 0:3])
+        dof_pos = qpos[:, self._qadr].astype(np.float32, order="C")
+        dof_vel = qvel[:, self._dadr].astype(np.float32, order="C")
+        self.dof_pos = torch.from_numpy(dof_pos)
+        self.dof_vel = torch.from_numpy(dof_vel)
+        # (numpy's fancy index leaves this one column-major, as it always was)
+        dof_force = self._qfrc[:, self._dadr].astype(np.float32)
+        self.dof_force = torch.from_numpy(dof_force)
+        sensors = self._sensordata[:, : 6 * self.num_feet].astype(np.float32, order="C")
+        self.sensor_force_torques = torch.from_numpy(sensors)
+        if ids is not None:
+            self.actions = self.actions.clone()
+            self.actions[ids] = 0.0
+        to_target64 = self.targets.numpy().astype(np.float64) - qpos[:, 0:3]
         to_target64[:, 2] = 0.0
-        to_target = to_target64.float()
-        potentials = -torch.norm(to_target64, p=2, dim=-1) / self.dt
+        to_target = to_target64.astype(np.float32)
+        to_target_t = torch.from_numpy(to_target)
+        distance = torch.linalg.vector_norm(torch.from_numpy(to_target64), 2, -1).numpy()
+        potentials = torch.from_numpy(-distance / self.dt)
         if ids is None:
             self.prev_potentials = self.potentials
             self.potentials = potentials
@@ -385,33 +398,39 @@ class LocomotionTask(BatchedTask):
             self.potentials[ids] = potentials[ids]
             self.prev_potentials = self.prev_potentials.clone()
             self.prev_potentials[ids] = potentials[ids]
-        n = r.shape[0]
-        self.up_vec = quat_rotate(self.torso_rotation, _basis(n, 2))
-        self.heading_vec = quat_rotate(self.torso_rotation, _basis(n, 0))
+        rotated_t = torch.from_numpy(rotated)
+        self.up_vec = rotated_t[1]
+        self.heading_vec = rotated_t[2]
         self.up_proj = self.up_vec[:, 2]
-        target_dirs = to_target / to_target.norm(dim=-1, keepdim=True).clamp_min(1e-9)
-        self.heading_proj = (self.heading_vec * target_dirs).sum(-1)
-        self.vel_loc = quat_rotate_inverse(self.torso_rotation, self.velocity)
-        self.angvel_loc = quat_rotate_inverse(self.torso_rotation, self.ang_velocity)
-        roll, _, yaw = euler_xyz(self.torso_rotation)
-        angle_to_target = torch.atan2(to_target[:, 1], to_target[:, 0]) - yaw
-        dof_pos_scaled = unscale(self.dof_pos, self.dof_limits_lower, self.dof_limits_upper)
-        parts = [
-            self.torso_position[:, 2:3],
-            self.vel_loc,
-            self.angvel_loc * p.angular_velocity_scale,
-            normalize_angle(yaw).unsqueeze(-1),
-            normalize_angle(roll).unsqueeze(-1),
-            normalize_angle(angle_to_target).unsqueeze(-1),
-            self.up_proj.unsqueeze(-1),
-            self.heading_proj.unsqueeze(-1),
-            dof_pos_scaled,
-            self.dof_vel * p.dof_vel_scale,
-        ]
+        target_norm = torch.linalg.vector_norm(to_target_t, 2, -1, keepdim=True).numpy()
+        target_dirs = to_target / np.maximum(target_norm, 1e-9)
+        self.heading_proj = torch.from_numpy(rotated[2] * target_dirs).sum(-1)
+        local_t = torch.from_numpy(local)
+        self.vel_loc = local_t[0]
+        self.angvel_loc = local_t[1]
+        roll, yaw = _roll_yaw(quat)
+        angle_to_target = torch.atan2(to_target_t[:, 1], to_target_t[:, 0]).numpy() - yaw.numpy()
+        lower, upper = self.dof_limits_lower.numpy(), self.dof_limits_upper.numpy()
+        obs = np.empty((n, self.observation_dim), np.float32)
+        obs[:, 0] = root[:, 2]
+        obs[:, 1:4] = local[0]
+        np.multiply(local[1], np.float32(p.angular_velocity_scale), out=obs[:, 4:7])
+        obs[:, 7] = _wrap(yaw)
+        obs[:, 8] = _wrap(roll)
+        obs[:, 9] = _wrap(torch.from_numpy(angle_to_target))
+        obs[:, 10] = rotated[1, :, 2]
+        obs[:, 11] = self.heading_proj.numpy()
+        D = self.D
+        np.divide(2.0 * dof_pos - upper - lower, upper - lower, out=obs[:, 12 : 12 + D])
+        np.multiply(dof_vel, np.float32(p.dof_vel_scale), out=obs[:, 12 + D : 12 + 2 * D])
+        k = 12 + 2 * D
         if self.include_dof_force_obs:
-            parts.append(self.dof_force * p.contact_force_scale)
-        parts += [self.sensor_force_torques * p.contact_force_scale, self.actions]
-        self.obs_buf = torch.cat(parts, dim=-1)
+            np.multiply(dof_force, np.float32(p.contact_force_scale), out=obs[:, k : k + D])
+            k += D
+        S = sensors.shape[1]
+        np.multiply(sensors, np.float32(p.contact_force_scale), out=obs[:, k : k + S])
+        obs[:, k + S :] = self.actions.numpy()
+        self.obs_buf = torch.from_numpy(obs)
 
     def _observation(self) -> torch.Tensor:
         return self.obs_buf
@@ -425,13 +444,46 @@ class LocomotionTask(BatchedTask):
         return self.torso_position[:, 2] < self.params.termination_height
 
 
-@functools.lru_cache(maxsize=16)
-def _basis(n: int, axis: int) -> torch.Tensor:
-    """``[n, 3]`` copies of the unit vector along ``axis`` (one tensor per ``(n, axis)``, read
-    only: quat_rotate does not write its inputs)."""
-    v = torch.zeros(n, 3)
-    v[:, axis] = 1.0
-    return v
+#: the torso's up (z) and forward (x) axes in its own frame, rotated to the world each step
+_AXES = np.array([[[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]]], np.float32)
+_AXES.flags.writeable = False
+
+
+def _rotate(q: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """:func:`~roska.envs.torch_utils.quat_rotate` (or ``quat_rotate_inverse``) of ``K`` vector
+    sets ``v [K, N, 3]`` by the xyzw quaternions ``q [N, 4]``, float32: the same operations, in
+    numpy where exactly rounded, the cross product and the sum in torch (their rounding is
+    torch's own); ``out [K, N, 3]`` is C-contiguous."""
+    q_w = q[:, 3:4]
+    q_vec = q[:, 0:3]
+    q_vec_t = torch.from_numpy(q)[:, 0:3]
+    v_t = torch.from_numpy(v)
+    a = v * (2.0 * (q_w * q_w) - 1.0)
+    b = torch.cross(q_vec_t.unsqueeze(0).expand_as(v_t), v_t, dim=-1).numpy() * q_w * 2.0
+    s = torch.from_numpy(q_vec * v).sum(-1, keepdim=True).numpy()
+    c = q_vec * s * 2.0
+    return (a - b if inverse else a + b) + c
+
+
+def _roll_yaw(q: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+    """Roll and yaw ``[N]`` of :func:`~roska.envs.torch_utils.euler_xyz` for xyzw ``q [N, 4]``
+    (float32): the same operations (pitch, which the observation does not use, is left out)."""
+    qx, qy, qz, qw = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    sq = q * q
+    x2, y2, z2, w2 = sq[:, 0], sq[:, 1], sq[:, 2], sq[:, 3]
+    roll = torch.atan2(
+        torch.from_numpy(2.0 * (qw * qx + qy * qz)), torch.from_numpy(w2 - x2 - y2 + z2)
+    )
+    yaw = torch.atan2(
+        torch.from_numpy(2.0 * (qw * qz + qx * qy)), torch.from_numpy(w2 + x2 - y2 - z2)
+    )
+    two_pi = 2.0 * torch.pi
+    return roll % two_pi, yaw % two_pi
+
+
+def _wrap(x: torch.Tensor) -> np.ndarray:
+    """:func:`~roska.envs.torch_utils.normalize_angle` (wraps to ``(-pi, pi]``), eager."""
+    return torch.atan2(torch.sin(x), torch.cos(x)).numpy()
 
 
 def _state(task: LocomotionTask, state: Mapping[str, Any] | None) -> Mapping[str, Any]:
