@@ -22,9 +22,13 @@ Per task it measures, epoch by epoch, interleaved (so a busy shared machine slow
                               every 8 env steps) restarts, and manipulation copies restart
                               every 160 env steps (cubes do not stay on the floor)
   floor                       the same update in plain torch: the same networks (shared trunk
-                              or two MLPs, ELU), frames, minibatches and mini-epochs; per
-                              mini-epoch one gather in ``randperm`` order, per minibatch the
-                              forward pass, the clipped objective and the value error, backward,
+                              or two MLPs, ELU), frames, minibatches and mini-epochs; the
+                              advantage pass (the critic on the epoch's observations and next
+                              observations without gradient, the GAE recursion over the
+                              horizon: ``floor_advantage_s``), then per mini-epoch one gather in
+                              ``randperm`` order, per minibatch the forward pass, the loss with
+                              the terms the config enables (clipped objective, value error,
+                              clipped where ``clip_value``, bounds loss, entropy), backward,
                               gradient clipping where the config clips, fused Adam
 
 Figures are medians over ``--epochs`` rounds after ``--warmup`` epochs (the two workers take
@@ -227,37 +231,72 @@ class Floor:
             torch.randn(frames, 1, generator=g),  # value target
             torch.randn(frames, 1, generator=g),  # old value
         ]
+        self.next_obs = torch.randn(frames, obs_dim, generator=g)
+        self.live = (torch.rand(frames // cfg.horizon, cfg.horizon, generator=g) > 0.02).float()
         k = cfg.num_minibatches
         self.mb = max(1, frames // k) if k else min(cfg.minibatch_size, frames)
         self.frames, self.cfg = frames, cfg
 
-    def update(self) -> float:
+    def update(self) -> tuple[float, float]:
+        """Seconds of one update: ``(all of it, the minibatch loop alone)``.
+
+        All of it: the advantage pass (the critic on the epoch's observations and next
+        observations, no gradient, then the GAE recursion over the horizon) and the minibatch
+        loop (per mini-epoch one gather in ``randperm`` order; per minibatch the forward pass,
+        the loss with the terms the config enables: clipped objective, value error (clipped
+        where ``clip_value``), bounds loss, entropy; backward, gradient clipping where the
+        config clips, fused Adam).
+        """
         import torch
 
         cfg, n, mb = self.cfg, self.frames, self.mb
         eps = cfg.clip_epsilon
         clip = math.isfinite(cfg.max_grad_norm)
         t0 = time.perf_counter()
+        obs, act, old_lp, adv, vt, v_old = self.data
+        with torch.no_grad():
+            steps = cfg.horizon
+            values = self.v(self.trunk(obs))
+            next_values = self.v(self.trunk(self.next_obs))
+            r = vt.reshape(-1, steps)
+            v, nv = values.reshape(-1, steps), next_values.reshape(-1, steps)
+            gae = torch.zeros_like(r[:, 0])
+            out = torch.empty_like(r)
+            for t in range(steps - 1, -1, -1):
+                delta = r[:, t] + cfg.gamma * nv[:, t] * self.live[:, t] - v[:, t]
+                gae = delta + cfg.gamma * cfg.lmbda * self.live[:, t] * gae
+                out[:, t] = gae
+        t1 = time.perf_counter()
         for _ in range(cfg.ppo_epochs):
             perm = torch.randperm(n)
-            obs, act, old_lp, adv, vt, _ = (x.index_select(0, perm) for x in self.data)
+            obs_p, act_p, lp_p, adv_p, vt_p, vo_p = (x.index_select(0, perm) for x in self.data)
             for s in range(0, n - mb + 1, mb):
-                o, a, lp0 = obs[s:s + mb], act[s:s + mb], old_lp[s:s + mb]
+                o, a, lp0 = obs_p[s:s + mb], act_p[s:s + mb], lp_p[s:s + mb]
                 h = self.trunk(o)
                 loc, value = self.pi(h), self.v(h)
                 std = self.log_std.exp()
                 lp = (-((a - loc) ** 2) / (2 * std**2) - self.log_std - 0.9189385).sum(-1)
                 w = (lp - lp0).exp().unsqueeze(-1)
-                ad = adv[s:s + mb]
+                ad = adv_p[s:s + mb]
                 ad = (ad - ad.mean()) / ad.std().clamp_min(1e-6)
                 loss = -torch.minimum(w * ad, w.clamp(1 - eps, 1 + eps) * ad).mean()
-                loss = loss + cfg.critic_coeff * ((vt[s:s + mb] - value) ** 2).mean()
+                err = (vt_p[s:s + mb] - value) ** 2
+                if cfg.clip_value:
+                    vo = vo_p[s:s + mb]
+                    err = torch.maximum(err, (vt_p[s:s + mb] - (vo + (value - vo).clamp(-eps, eps))) ** 2)
+                loss = loss + cfg.critic_coeff * err.mean()
+                if cfg.bounds_loss_coef > 0:
+                    bound = (loc - 1.1).clamp_min(0) ** 2 + (-loc - 1.1).clamp_min(0) ** 2
+                    loss = loss + cfg.bounds_loss_coef * bound.sum(-1).mean()
+                if cfg.entropy_coeff > 0:
+                    loss = loss - cfg.entropy_coeff * (self.log_std.sum() + 1.4189385 * len(std))
                 self.opt.zero_grad(set_to_none=True)
                 loss.backward()
                 if clip:
                     torch.nn.utils.clip_grad_norm_(self.params, cfg.max_grad_norm, foreach=True)
                 self.opt.step()
-        return time.perf_counter() - t0
+        t2 = time.perf_counter()
+        return t2 - t0, t2 - t1
 
 
 # -- the run ---------------------------------------------------------------------------------
@@ -290,7 +329,7 @@ def bench_task(name: str, args: argparse.Namespace, base: Path | None) -> dict:
     if base is not None:
         workers["baseline"] = Worker(name, args, base)
     rows: dict[str, list[dict]] = {k: [] for k in workers}
-    phys, flo = [], []
+    phys, flo, flo_adv = [], [], []
     old = torch.get_num_threads()
     torch.set_num_threads(args.torch_threads)
     try:
@@ -300,10 +339,11 @@ def bench_task(name: str, args: argparse.Namespace, base: Path | None) -> dict:
                 r = workers[k].epoch()
                 if i >= args.warmup:
                     rows[k].append(r)
-            p, f = physics.epoch(), floor.update()
+            p, (f, f_loop) = physics.epoch(), floor.update()
             if i >= args.warmup:
                 phys.append(p)
                 flo.append(f)
+                flo_adv.append(f - f_loop)
     finally:
         torch.set_num_threads(old)
         for w in workers.values():
@@ -318,7 +358,8 @@ def bench_task(name: str, args: argparse.Namespace, base: Path | None) -> dict:
         }
 
     out: dict[str, Any] = summary(rows["this"])
-    out.update(physics_s=median(phys), floor_s=median(flo), num_envs=cfg.scale.num_envs,
+    out.update(physics_s=median(phys), floor_s=median(flo),
+               floor_advantage_s=median(flo_adv), num_envs=cfg.scale.num_envs,
                horizon=cfg.ppo.horizon, frames=frames, minibatch=floor.mb,
                ppo_epochs=cfg.ppo.ppo_epochs)
     this = rows["this"]
