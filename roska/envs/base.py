@@ -256,6 +256,12 @@ class BatchedTask:
             int(mujoco.mjtWarning.mjWARN_BADQVEL),
             int(mujoco.mjtWarning.mjWARN_BADQACC),
         ]
+        lo, hi = min(self._bad_warnings), max(self._bad_warnings) + 1
+        consecutive = sorted(self._bad_warnings) == list(range(lo, hi))
+        # a slice (a view) where the three are adjacent, as they are in MuJoCo's enum
+        self._bad_warning_cols: slice | list[int] = (
+            slice(lo, hi) if consecutive else self._bad_warnings
+        )
         self._warn_count = self._bad_warning_count()
         self.progress_buf = torch.zeros(self.num_envs, dtype=torch.long)
         self.nthread = nthread
@@ -339,7 +345,7 @@ class BatchedTask:
         allocate_fields(self, self.reward_state_spec, self.num_envs)
 
     def _bad_warning_count(self) -> np.ndarray:
-        return np.asarray(self.batch.warning)[:, self._bad_warnings, 1].sum(axis=1)
+        return np.asarray(self.batch.warning)[:, self._bad_warning_cols, 1].sum(axis=1)
 
     # -- public API ------------------------------------------------------------------------
     def seed(self, seed: int | None) -> None:
@@ -384,10 +390,11 @@ class BatchedTask:
                 f"{self.name}: actions must have shape {(self.num_envs, self.action_dim)}, "
                 f"got {tuple(actions.shape)}"
             )
-        actions = torch.nan_to_num(actions.detach().float(), nan=0.0).clamp(-1.0, 1.0)
+        actions = torch.nan_to_num(actions.detach().float(), nan=0.0).clamp_(-1.0, 1.0)
         self._apply_actions(actions)
         self.batch.step(nstep=self.frame_skip)
-        self.progress_buf += 1
+        progress = self.progress_buf.numpy()
+        progress += 1  # in place, as always: the tensor handed out as progress_buf counts on
         warn = self._bad_warning_count()
         # NaN compares False, so a non-finite velocity fails the bound too
         unstable_np = (warn > self._warn_count) | ~(
@@ -396,10 +403,11 @@ class BatchedTask:
         )
         self._warn_count = warn
         unstable = torch.from_numpy(unstable_np)
-        if unstable.any():
+        any_unstable = bool(unstable_np.any())
+        if any_unstable:
             # A diverged copy gets a fresh state before anything reads it, so no NaN reaches the
             # observation or a reward; the copy is reported terminated (and unstable).
-            bad = np.flatnonzero(unstable.numpy())
+            bad = np.flatnonzero(unstable_np)
             self.batch.reset(bad, stage=mujoco.mjtStage.mjSTAGE_NONE)
             self._reset_state(bad, [self._rngs[i] for i in bad])
             self.batch.forward(bad)
@@ -407,12 +415,18 @@ class BatchedTask:
         terminated = self._terminated() | unstable
         if human_reward:
             total, terms = self.human_reward()
-            total = torch.where(unstable, torch.zeros_like(total), total)
+            if any_unstable:
+                total = torch.where(unstable, torch.zeros_like(total), total)
+            else:  # the values torch.where would give, in a tensor of its own
+                total = total.clone()
         else:
             total, terms = torch.zeros(self.num_envs), {}
-        truncated = (self.progress_buf >= self.max_episode_steps) & ~terminated
+        truncated = torch.from_numpy((progress >= self.max_episode_steps) & ~terminated.numpy())
         score = self._task_score()
-        step_score = torch.where(unstable, torch.zeros_like(score), score)
+        if any_unstable:
+            step_score = torch.where(unstable, torch.zeros_like(score), score)
+        else:
+            step_score = score.clone()
         score = self._episode_score(step_score, terminated | truncated)
         return StepOutput(
             observation=self._observation(),
