@@ -671,6 +671,9 @@ class Summary(FileRecord):
             successor redid); NaN when an earlier process's time is unknown (resumed from a
             directory written before the clock) or in records from before it.
         processes: how many processes worked on the run (1: never resumed; 0: not recorded).
+        commits: the commit each of those processes ran, in order (``""``: unknown: an installed
+            wheel, or a process from before commits were kept; ``+dirty``: with local changes;
+            :func:`roska.provenance.source_commit`).
         status: ``"finished"`` (the whole schedule ran) or ``"stopped"`` (a batch failed for
             good: the summary is of the best so far; resuming asks that batch afresh).
         stop_reason: why a stopped run stopped.
@@ -711,6 +714,7 @@ class Summary(FileRecord):
     wall_s: float = 0.0
     run_wall_s: float = math.nan
     processes: int = 0
+    commits: list[str] = dataclasses.field(default_factory=list)
     status: str = "finished"
     stop_reason: str = ""
 

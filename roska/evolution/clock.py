@@ -5,7 +5,8 @@ processes; ``Summary.wall_s`` is only the last one's. :class:`RunClock` keeps on
 process in ``clock.json``: the seconds from that process's start to its last beat (every
 ``interval`` seconds while it runs, and when it ends). A killed process loses at most the time
 since its last beat, so the total counts every process's time to within ``interval``, including
-the work of a killed process that its successor redoes.
+the work of a killed process that its successor redoes. Each entry also names the commit the
+process ran (:func:`roska.provenance.source_commit`; ``Summary.commits``).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 
+from roska.provenance import source_commit
 from roska.records import RecordError, read_json, write_json
 
 log = logging.getLogger(__name__)
@@ -42,16 +44,18 @@ class RunClock:
     An earlier process whose time is unknown is a ``None`` entry: a directory with progress
     but no ``clock.json`` (written by a roska before the clock), or a damaged ``clock.json``
     (a warning names it; the run goes on, since the clock is not worth stopping a run for).
-    Its :meth:`total` is then NaN.
+    Its :meth:`total` is then NaN, and its commit ``""`` (unknown), as in a ``clock.json``
+    written before commits were kept.
 
     Args:
         run_dir: the run directory.
         interval: seconds between beats (> 0).
         now: the monotonic clock (seconds); a test may pass a fake one.
+        commit: the commit this process runs (default: :func:`~roska.provenance.source_commit`).
     """
 
     def __init__(self, run_dir: str | os.PathLike[str], interval: float = 30.0,
-                 now: Callable[[], float] = time.monotonic) -> None:
+                 now: Callable[[], float] = time.monotonic, commit: str | None = None) -> None:
         if not interval > 0:
             raise ValueError(f"RunClock: interval must be > 0 seconds, got {interval!r}")
         self.path = Path(run_dir) / CLOCK_FILE
@@ -59,24 +63,30 @@ class RunClock:
         self._now = now
         self._t0 = now()
         self.earlier: list[float | None] = []
+        self.earlier_commits: list[str] = []
+        self.commit = source_commit() if commit is None else commit
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._write_lock = threading.Lock()
 
-    def _read_earlier(self) -> list[float | None]:
+    def _read_earlier(self) -> tuple[list[float | None], list[str]]:
         if not self.path.exists():
-            return [None] if _has_progress(self.path.parent) else []
+            return ([None], [""]) if _has_progress(self.path.parent) else ([], [])
         try:
             data = read_json(self.path)
             entries = data["wall_s"]
             if not isinstance(entries, list) or not all(
                     x is None or (isinstance(x, (int, float)) and x >= 0) for x in entries):
                 raise ValueError("'wall_s' is not a list of seconds")
+            commits = data.get("commits", [""] * len(entries))
+            if not (isinstance(commits, list) and len(commits) == len(entries)
+                    and all(isinstance(c, str) for c in commits)):
+                raise ValueError("'commits' is not a list of one commit per process")
         except (RecordError, KeyError, TypeError, ValueError) as err:
             log.warning("%s: damaged (%s); the earlier processes' time is counted as unknown",
                         self.path, err)
-            return [None]
-        return [None if x is None else float(x) for x in entries]
+            return [None], [""]
+        return [None if x is None else float(x) for x in entries], list(commits)
 
     def elapsed(self) -> float:
         """Seconds since this process's clock started."""
@@ -91,6 +101,10 @@ class RunClock:
         e = self.entries()
         return math.nan if any(x is None for x in e) else float(sum(e))  # type: ignore[arg-type]
 
+    def commits(self) -> list[str]:
+        """Every process's commit (``""``: unknown), this one's last."""
+        return [*self.earlier_commits, self.commit]
+
     @property
     def processes(self) -> int:
         """How many processes worked on the run, this one included."""
@@ -99,7 +113,7 @@ class RunClock:
     def beat(self) -> None:
         """Write ``clock.json`` now."""
         with self._write_lock:
-            write_json(self.path, {"wall_s": self.entries()})
+            write_json(self.path, {"wall_s": self.entries(), "commits": self.commits()})
 
     def _loop(self) -> None:
         while not self._stop.wait(self.interval):
@@ -109,7 +123,7 @@ class RunClock:
                 log.warning("%s: cannot write (%s)", self.path, err)
 
     def __enter__(self) -> RunClock:
-        self.earlier = self._read_earlier()
+        self.earlier, self.earlier_commits = self._read_earlier()
         self._t0 = self._now()
         self.beat()
         self._thread = threading.Thread(target=self._loop, name="roska-run-clock", daemon=True)

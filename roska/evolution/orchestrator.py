@@ -592,6 +592,7 @@ class CoEvolution:
         summary.wall_s = time.perf_counter() - t0
         if self.clock is not None:
             summary.run_wall_s, summary.processes = self.clock.total(), self.clock.processes
+            summary.commits = self.clock.commits()
         self.store.save_end(self.candidates, summary)
         return summary
 

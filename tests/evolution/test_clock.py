@@ -76,3 +76,21 @@ def test_the_beat_keeps_a_killed_process_time_on_disk(tmp_path):
 def test_the_interval_must_be_positive(tmp_path):
     with pytest.raises(ValueError, match="interval must be > 0 seconds, got 0"):
         RunClock(tmp_path, interval=0)
+
+
+def test_each_process_names_its_commit_and_older_clocks_read_as_unknown(tmp_path):
+    now = FakeNow()
+    (tmp_path / "clock.json").write_text('{"wall_s": [4.0]}')  # a clock from before commits
+    with RunClock(tmp_path, interval=3600, now=now, commit="abc") as clock:
+        assert clock.commits() == ["", "abc"]
+    with RunClock(tmp_path, interval=3600, now=now, commit="def+dirty") as clock:
+        assert clock.commits() == ["", "abc", "def+dirty"]
+    data = json.loads((tmp_path / "clock.json").read_text())
+    assert data["commits"] == ["", "abc", "def+dirty"] and len(data["wall_s"]) == 3
+
+
+def test_commits_that_do_not_match_the_processes_are_a_damaged_clock(tmp_path, caplog):
+    (tmp_path / "clock.json").write_text('{"wall_s": [4.0, 5.0], "commits": ["abc"]}')
+    with caplog.at_level(logging.WARNING), RunClock(tmp_path, interval=3600, commit="x") as c:
+        assert c.commits() == ["", "x"] and math.isnan(c.total())
+    assert "damaged" in caplog.text
