@@ -84,10 +84,18 @@ class RewardTransform(Transform):
         self._num_envs = task.num_envs
         self._task = task
         self.reward = reward
+        self._fields = self._fields_of(reward)
         self.term_names = self._probe_terms(reward)
 
+    def _fields_of(self, reward: RewardFunction) -> tuple[str, ...]:
+        """The reward-input fields ``reward`` is given: the ones it declares it reads
+        (``arg_names``, as a compiled reward's parameters), else all of them."""
+        spec = tuple(self._task.reward_state_spec)
+        names = getattr(reward, "arg_names", None)
+        return spec if names is None else tuple(k for k in spec if k in set(names))
+
     def _probe_terms(self, reward: RewardFunction) -> list[str]:
-        state = self.inputs()
+        state = self.inputs(self._fields_of(reward))
         state["task_score"] = torch.zeros(self._num_envs)
         state["step_score"] = torch.zeros(self._num_envs)
         _, terms = self._call(reward, state)
@@ -116,20 +124,27 @@ class RewardTransform(Transform):
         """Swap in ``reward`` (takes effect at the next env step)."""
         names = self._probe_terms(reward)
         self.reward = reward
+        self._fields = self._fields_of(reward)
         if names != self.term_names:
             self.term_names = names
             if self.parent is not None:
                 self.parent.empty_cache()
 
-    def inputs(self) -> dict[str, Any]:
+    def inputs(self, fields: tuple[str, ...] | None = None) -> dict[str, Any]:
         """Copies of the task's current reward-input state (``{name: tensor or float}``).
 
         Copies, so that a reward writing into its inputs changes neither the task's buffers
         nor its constants (joint limits, ``dt``...) for later steps or candidates.
+
+        Args:
+            fields: the fields to copy (default: those the current reward reads: the
+                parameters of a compiled reward, every field for one that does not say).
         """
+        task = self._task
         return {
             k: v.clone() if isinstance(v, torch.Tensor) else v
-            for k, v in self._task.reward_state.items()
+            for k in (self._fields if fields is None else fields)
+            for v in (getattr(task, k),)
         }
 
     def _state(self, task_score: torch.Tensor, step_score: torch.Tensor) -> dict[str, Any]:

@@ -228,3 +228,32 @@ def test_one_slow_step_is_a_hiccup_not_a_failure():
     task = make_task("ant", num_envs=2)
     env = make_env(task, _SlowAfter(fast=3, sleep_s=0.03, slow_calls=2), reward_max_step_ms=10)
     env.rollout(10, break_when_any_done=False)  # two slow steps in a row: not three
+
+
+def test_a_reward_that_names_its_fields_gets_copies_of_those_alone():
+    class Reader:
+        name = "reader"
+        arg_names = ("dof_pos", "task_score", "not_a_field")
+
+        def __init__(self):
+            self.seen = []
+
+        def __call__(self, state):
+            self.seen.append(sorted(state))
+            pos = state["dof_pos"]
+            assert pos.data_ptr() != task.dof_pos.data_ptr()  # a copy, not the buffer
+            assert torch.equal(pos, task.dof_pos)
+            pos.zero_()  # a vandal: writes into its copy
+            x = state["task_score"] * 0
+            return x, {"x": x}
+
+    task = make_task("ant", num_envs=2, seed=0)
+    reader = Reader()
+    env = make_env(task, builtin_reward("human", task), obs_norm=False)
+    reward_transform(env).set_reward(reader)
+    env.rollout(3, break_when_any_done=False)
+    assert reader.seen and all(s == ["dof_pos", "step_score", "task_score"] for s in reader.seen)
+    assert task.dof_pos.abs().sum() > 0
+    reward_transform(env).set_reward(builtin_reward("human", task))  # no names: every field
+    state = reward_transform(env).inputs()
+    assert list(state) == list(task.reward_state_spec)
