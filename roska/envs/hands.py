@@ -48,14 +48,7 @@ import torch
 
 from roska.envs.assets import robotics_asset, roska_asset
 from roska.envs.base import BatchedTask, FieldSpec, actuated_dof_maps
-from roska.envs.torch_utils import (
-    quat_axis_angle_distance,
-    quat_conjugate,
-    quat_mul,
-    quat_rotate,
-    unscale,
-    wxyz_to_xyzw,
-)
+from roska.envs.torch_utils import quat_axis_angle_distance, quat_rotate_many
 
 
 def look_at_xyaxes(pos: Sequence[float], target: Sequence[float]) -> list[float]:
@@ -532,33 +525,56 @@ class HandTask(BatchedTask):
         self._ctrl[:, self._act_of_dof] = targets.numpy()
 
     def _compute(self, ids: torch.Tensor | None) -> None:
-        N, F = self.num_envs, self.F
-        qpos = torch.from_numpy(self._qpos).float()
-        qvel = torch.from_numpy(self._qvel).float()
+        # The arithmetic of IsaacGymEnvs' compute_full_state (the source text), operation for
+        # operation, so every value is the same bit for bit: the exactly rounded operations (+, -,
+        # *, /, copies, casts) in numpy, which costs a fraction of a torch call at these sizes,
+        # the others (cross products, sums, norms, asin) torch's, on tensors of the same layouts.
+        # Every field is a new tensor each step (callers keep them).
+        N, F, D = self.num_envs, self.F, self.D
+        qpos_raw = self._qpos
+        qvel = self._qvel.astype(np.float32, order="C")
         o, v = self._obj_qadr, self._obj_dadr
-        obj_rot = wxyz_to_xyzw(qpos[:, o + 3 : o + 7])
-        self.object_pose = torch.cat([qpos[:, o : o + 3], obj_rot], -1)
-        self.object_linvel = qvel[:, v : v + 3]
+        pose = np.empty((N, 7), np.float32)
+        pose[:, 0:3] = qpos_raw[:, o : o + 3]
+        pose[:, 3:6] = qpos_raw[:, o + 4 : o + 7]  # MuJoCo's (w, x, y, z) as (x, y, z, w)
+        pose[:, 6] = qpos_raw[:, o + 3]
+        obj_rot = pose[:, 3:7]
+        self.object_pose = torch.from_numpy(pose)
+        self.object_linvel = torch.from_numpy(qvel)[:, v : v + 3]
         # MuJoCo's free joint holds the angular velocity in the body frame; IsaacGym's root
         # state holds it in the world frame.
-        self.object_angvel = quat_rotate(obj_rot, qvel[:, v + 3 : v + 6])
+        angvel = quat_rotate_many(obj_rot, np.ascontiguousarray(qvel[None, :, v + 3 : v + 6]))[0]
+        self.object_angvel = torch.from_numpy(angvel)
         # sensordata and qfrc_actuator are read-only outputs of the batch: copy the slices
         a = self._ft_adr
-        ft = torch.from_numpy(np.array(self._sensordata[:, a : a + 13 * F], np.float32))
-        ft = ft.reshape(N, F, 13)
-        self.fingertip_state = torch.cat([ft[..., 0:3], wxyz_to_xyzw(ft[..., 3:7]), ft[..., 7:13]], -1)
+        ft = self._sensordata[:, a : a + 13 * F].reshape(N, F, 13)
+        tips = np.empty((N, F, 13), np.float32)
+        tips[..., 0:3] = ft[..., 0:3]
+        tips[..., 3:6] = ft[..., 4:7]
+        tips[..., 6] = ft[..., 3]
+        tips[..., 7:13] = ft[..., 7:13]
+        self.fingertip_state = torch.from_numpy(tips)
         if self.fingertip_obs:
             b = self._fs_adr
-            self.vec_sensor_tensor = torch.from_numpy(
-                np.array(self._sensordata[:, b : b + 6 * F], np.float32)
-            )
-        self.dof_pos = qpos[:, self._hand_qadr]
-        self.dof_vel = qvel[:, self._hand_dadr]
-        self.dof_force = torch.from_numpy(self._qfrc[:, self._hand_dadr_np].astype(np.float32))
+            sensors = np.array(self._sensordata[:, b : b + 6 * F], np.float32)
+            self.vec_sensor_tensor = torch.from_numpy(sensors)
+        dof_pos = qpos_raw[:, self._hand_qadr_np].astype(np.float32, order="C")
+        dof_vel = np.ascontiguousarray(qvel[:, self._hand_dadr_np])
+        self.dof_pos = torch.from_numpy(dof_pos)
+        self.dof_vel = torch.from_numpy(dof_vel)
+        # (numpy's fancy index leaves this one column-major, as it always was)
+        dof_force = self._qfrc[:, self._hand_dadr_np].astype(np.float32)
+        self.dof_force = torch.from_numpy(dof_force)
         self._split_poses()
-        self._goal_dist = torch.norm(self.object_pos - self.goal_pos, p=2, dim=-1)
+        goal = self.goal_pose.numpy()
+        to_goal = torch.from_numpy(pose[:, 0:3] - goal[:, 0:3])
+        self._goal_dist = torch.linalg.vector_norm(to_goal, 2, -1)
+        diff = _quat_mul_conj(obj_rot, goal[:, 3:7])
         if ids is None:
-            rot_dist = quat_axis_angle_distance(self.object_rot, self.goal_rot)
+            # quat_axis_angle_distance(object_rot, goal_rot), from the same quat_diff
+            sin_half = torch.linalg.vector_norm(torch.from_numpy(diff)[:, 0:3], 2.0, -1).numpy()
+            half = torch.asin(torch.from_numpy(np.minimum(sin_half, 1.0))).numpy()
+            rot_dist = torch.from_numpy(2.0 * half)
             tol = self.success_tolerance
             hit = rot_dist < tol if self.strict_success else rot_dist <= tol
             self.reset_goal_buf = hit.long()
@@ -566,23 +582,26 @@ class HandTask(BatchedTask):
         else:  # after a reset of copies ids (their counters were cleared by _reset_state)
             self.actions = self.actions.clone()
             self.actions[ids] = 0.0
-        parts = [
-            unscale(self.dof_pos, self.dof_limits_lower, self.dof_limits_upper),
-            self.vel_obs_scale * self.dof_vel,
-            self.force_torque_obs_scale * self.dof_force,
-            self.object_pose,
-            self.object_linvel,
-            self.vel_obs_scale * self.object_angvel,
-            self.goal_pose,
-            quat_mul(self.object_rot, quat_conjugate(self.goal_rot)),
-        ]
+        lower, upper = self.dof_limits_lower.numpy(), self.dof_limits_upper.numpy()
+        vel_scale = np.float32(self.vel_obs_scale)
+        ft_scale = np.float32(self.force_torque_obs_scale)
+        obs = np.empty((N, self.observation_dim), np.float32)
+        np.divide(2.0 * dof_pos - upper - lower, upper - lower, out=obs[:, 0:D])
+        np.multiply(dof_vel, vel_scale, out=obs[:, D : 2 * D])
+        np.multiply(dof_force, ft_scale, out=obs[:, 2 * D : 3 * D])
+        k = 3 * D
+        obs[:, k : k + 7] = pose
+        obs[:, k + 7 : k + 10] = qvel[:, v : v + 3]
+        np.multiply(angvel, vel_scale, out=obs[:, k + 10 : k + 13])
+        obs[:, k + 13 : k + 20] = goal
+        obs[:, k + 20 : k + 24] = diff
+        k += 24
         if self.fingertip_obs:
-            parts += [
-                self.fingertip_state.reshape(N, 13 * F),
-                self.force_torque_obs_scale * self.vec_sensor_tensor,
-            ]
-        parts.append(self.actions)
-        self.obs_buf = torch.cat(parts, dim=-1)
+            obs[:, k : k + 13 * F] = tips.reshape(N, 13 * F)
+            np.multiply(sensors, ft_scale, out=obs[:, k + 13 * F : k + 19 * F])
+            k += 19 * F
+        obs[:, k:] = self.actions.numpy()
+        self.obs_buf = torch.from_numpy(obs)
 
     def _observation(self) -> torch.Tensor:
         return self.obs_buf
@@ -648,6 +667,20 @@ class HandTask(BatchedTask):
         }
         total = torch.stack(list(terms.values())).sum(0)
         return total, terms
+
+
+def _quat_mul_conj(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``quat_mul(a, quat_conjugate(b))`` ``[N, 4]`` (float32, C-contiguous) of xyzw ``a, b
+    [N, 4]``: the operations of :func:`~roska.envs.torch_utils.quat_mul`, in numpy (all exactly
+    rounded, so the same bits)."""
+    x1, y1, z1, w1 = a[:, 0], a[:, 1], a[:, 2], a[:, 3]
+    x2, y2, z2, w2 = -b[:, 0], -b[:, 1], -b[:, 2], b[:, 3]
+    out = np.empty(a.shape, np.float32)
+    out[:, 0] = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+    out[:, 1] = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+    out[:, 2] = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+    out[:, 3] = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    return out
 
 
 # -- Shadow hand ---------------------------------------------------------------------------------

@@ -36,6 +36,7 @@ from roska.envs.base import (
     with_overrides,
 )
 from roska.envs.torch_utils import (
+    quat_rotate_many,
     unscale,
 )
 
@@ -361,9 +362,9 @@ class LocomotionTask(BatchedTask):
         vecs = np.empty((3, n, 3), np.float32)
         vecs[0] = qvel[:, 3:6]
         vecs[1:] = _AXES
-        rotated = _rotate(quat, vecs)
+        rotated = quat_rotate_many(quat, vecs)
         root[:, 10:13] = rotated[0]
-        local = _rotate(quat, np.stack((root[:, 7:10], root[:, 10:13])), inverse=True)
+        local = quat_rotate_many(quat, np.stack((root[:, 7:10], root[:, 10:13])), inverse=True)
         # Everything is recomputed from the raw MuJoCo arrays (copies not being reset are
         # unchanged since their last step, so they get the same values); only the potentials and
         # the actions carry history.
@@ -447,22 +448,6 @@ class LocomotionTask(BatchedTask):
 #: the torso's up (z) and forward (x) axes in its own frame, rotated to the world each step
 _AXES = np.array([[[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]]], np.float32)
 _AXES.flags.writeable = False
-
-
-def _rotate(q: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarray:
-    """:func:`~roska.envs.torch_utils.quat_rotate` (or ``quat_rotate_inverse``) of ``K`` vector
-    sets ``v [K, N, 3]`` by the xyzw quaternions ``q [N, 4]``, float32: the same operations, in
-    numpy where exactly rounded, the cross product and the sum in torch (their rounding is
-    torch's own); ``out [K, N, 3]`` is C-contiguous."""
-    q_w = q[:, 3:4]
-    q_vec = q[:, 0:3]
-    q_vec_t = torch.from_numpy(q)[:, 0:3]
-    v_t = torch.from_numpy(v)
-    a = v * (2.0 * (q_w * q_w) - 1.0)
-    b = torch.cross(q_vec_t.unsqueeze(0).expand_as(v_t), v_t, dim=-1).numpy() * q_w * 2.0
-    s = torch.from_numpy(q_vec * v).sum(-1, keepdim=True).numpy()
-    c = q_vec * s * 2.0
-    return (a - b if inverse else a + b) + c
 
 
 def _roll_yaw(q: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:

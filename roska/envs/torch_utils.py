@@ -3,10 +3,14 @@
 Quaternions are ``(x, y, z, w)``, the order IsaacGym and IsaacGymEnvs use, so reward code written
 for those tasks runs unchanged. MuJoCo stores ``(w, x, y, z)``: convert with :func:`wxyz_to_xyzw`
 at the boundary.
+
+:func:`quat_rotate_many` is no TorchScript: a float32 numpy version for the tasks' own
+observation code.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 
 
@@ -99,3 +103,25 @@ def quat_axis_angle_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """Rotation angle ``[N]`` (radians, in ``[0, pi]``) between xyzw quaternions ``a, b [N, 4]``."""
     diff = quat_mul(a, quat_conjugate(b))
     return 2.0 * torch.asin(torch.clamp(torch.norm(diff[:, 0:3], p=2.0, dim=-1), max=1.0))
+
+
+def quat_rotate_many(q: np.ndarray, v: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """:func:`quat_rotate` (or :func:`quat_rotate_inverse`) of ``K`` sets of vectors at once.
+
+    Rotates each ``v[k]`` of ``v [K, N, 3]`` by the xyzw quaternions ``q [N, 4]`` (float32
+    numpy arrays) with those functions' operations, so each ``out[k]`` is their result bit for
+    bit: the exactly rounded ones in numpy (a fraction of a torch call's cost at small sizes),
+    the cross product and the sum in torch, whose rounding is their own.
+
+    Returns:
+        ``out [K, N, 3]``, C-contiguous.
+    """
+    q_w = q[:, 3:4]
+    q_vec = q[:, 0:3]
+    q_vec_t = torch.from_numpy(q)[:, 0:3]
+    v_t = torch.from_numpy(v)
+    a = v * (2.0 * (q_w * q_w) - 1.0)  # torch's q_w**2 is q_w * q_w
+    b = torch.cross(q_vec_t.unsqueeze(0).expand_as(v_t), v_t, dim=-1).numpy() * q_w * 2.0
+    s = torch.from_numpy(q_vec * v).sum(-1, keepdim=True).numpy()
+    c = q_vec * s * 2.0
+    return (a - b if inverse else a + b) + c
