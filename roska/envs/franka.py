@@ -39,7 +39,7 @@ import torch
 
 from roska.envs.base import BatchedTask, FieldSpec, actuated_dof_maps
 from roska.envs.hands import add_camera, robotics_asset, roska_asset
-from roska.envs.torch_utils import quat_rotate, unscale, wxyz_to_xyzw
+from roska.envs.torch_utils import quat_rotate
 
 
 def franka_dir() -> str:
@@ -100,6 +100,13 @@ def compute_observations(self):
                               self.cabinet_dof_pos[:, 3:4], self.cabinet_dof_vel[:, 3:4]), dim=-1)  # [N, 23]
 '''
 
+
+def _xyzw(wxyz: np.ndarray) -> torch.Tensor:
+    """MuJoCo's ``(w, x, y, z)`` quaternions ``[N, 4]`` (float64) as float32 ``(x, y, z, w)``."""
+    out = np.empty(wxyz.shape, np.float32)
+    out[:, 0:3] = wxyz[:, 1:4]
+    out[:, 3] = wxyz[:, 0]
+    return torch.from_numpy(out)
 
 class FrankaCabinetTask(BatchedTask):
     """Open the cabinet's top drawer with a Franka Panda: 9 DOFs, observation 23 (Table 4: 23, 9).
@@ -302,50 +309,56 @@ class FrankaCabinetTask(BatchedTask):
         self._ctrl[np.ix_(ids, self._act_of_dof)] = self._targets[torch.from_numpy(ids)].numpy()
 
     def _apply_actions(self, actions: torch.Tensor) -> None:
+        # (in numpy: the same exactly rounded float64 operations as in torch, at less cost)
         self.actions = actions
-        step = self._speed_scales * self.dt * actions.double() * self.action_scale
-        self._targets = torch.minimum(torch.maximum(self._targets + step, self._lower64), self._upper64)
-        self._ctrl[:, self._act_of_dof] = self._targets.numpy()
+        step = self._speed_scales.numpy() * self.dt * actions.numpy().astype(np.float64)
+        step = step * self.action_scale
+        targets = np.minimum(
+            np.maximum(self._targets.numpy() + step, self._lower64.numpy()), self._upper64.numpy()
+        )
+        self._targets = torch.from_numpy(targets)
+        self._ctrl[:, self._act_of_dof] = targets
 
     def _compute(self, ids: torch.Tensor | None) -> None:
-        qpos = torch.from_numpy(self._qpos).float()
-        qvel = torch.from_numpy(self._qvel).float()
-        self.dof_pos = qpos[:, self._qadr_t]
-        self.dof_vel = qvel[:, self._dadr_t]
-        self.cabinet_dof_pos = qpos[:, self._cab_qadr]
-        self.cabinet_dof_vel = qvel[:, self._cab_dadr]
+        # copies and casts, and the observation's exactly rounded arithmetic, in numpy (the same
+        # values as in torch, at less cost); every field is a new tensor each step
+        qpos, qvel = self._qpos, self._qvel
+        dof_pos = qpos[:, self._qadr].astype(np.float32, order="C")
+        dof_vel = qvel[:, self._dadr].astype(np.float32, order="C")
+        cabinet_pos = qpos[:, self._cab_qadr.numpy()].astype(np.float32, order="C")
+        cabinet_vel = qvel[:, self._cab_dadr.numpy()].astype(np.float32, order="C")
+        self.dof_pos = torch.from_numpy(dof_pos)
+        self.dof_vel = torch.from_numpy(dof_vel)
+        self.cabinet_dof_pos = torch.from_numpy(cabinet_pos)
+        self.cabinet_dof_vel = torch.from_numpy(cabinet_vel)
         # site_xpos/xquat, xpos/xquat are read-only outputs of the batch: index (copies) first
         g, s = self._grasp_site, self._drawer_site
-        self.franka_grasp_pos = torch.from_numpy(self._site_xpos[:, g].astype(np.float32))
-        self.franka_grasp_rot = wxyz_to_xyzw(
-            torch.from_numpy(self._site_xquat[:, g].astype(np.float32))
+        grasp_pos = self._site_xpos[:, g].astype(np.float32, order="C")
+        drawer_pos = self._site_xpos[:, s].astype(np.float32, order="C")
+        self.franka_grasp_pos = torch.from_numpy(grasp_pos)
+        self.franka_grasp_rot = _xyzw(self._site_xquat[:, g])
+        self.drawer_grasp_pos = torch.from_numpy(drawer_pos)
+        self.drawer_grasp_rot = _xyzw(self._xquat[:, self._drawer_body])
+        self.franka_lfinger_pos = torch.from_numpy(
+            self._xpos[:, self._lfinger].astype(np.float32, order="C")
         )
-        self.drawer_grasp_pos = torch.from_numpy(self._site_xpos[:, s].astype(np.float32))
-        self.drawer_grasp_rot = wxyz_to_xyzw(
-            torch.from_numpy(self._xquat[:, self._drawer_body].astype(np.float32))
+        self.franka_rfinger_pos = torch.from_numpy(
+            self._xpos[:, self._rfinger].astype(np.float32, order="C")
         )
-        self.franka_lfinger_pos = torch.from_numpy(self._xpos[:, self._lfinger].astype(np.float32))
-        self.franka_rfinger_pos = torch.from_numpy(self._xpos[:, self._rfinger].astype(np.float32))
-        self.franka_lfinger_rot = wxyz_to_xyzw(
-            torch.from_numpy(self._xquat[:, self._lfinger].astype(np.float32))
-        )
-        self.franka_rfinger_rot = wxyz_to_xyzw(
-            torch.from_numpy(self._xquat[:, self._rfinger].astype(np.float32))
-        )
+        self.franka_lfinger_rot = _xyzw(self._xquat[:, self._lfinger])
+        self.franka_rfinger_rot = _xyzw(self._xquat[:, self._rfinger])
         if ids is not None:
             self.actions = self.actions.clone()
             self.actions[ids] = 0.0
-        to_target = self.drawer_grasp_pos - self.franka_grasp_pos
-        self.obs_buf = torch.cat(
-            [
-                unscale(self.dof_pos, self.dof_limits_lower, self.dof_limits_upper),
-                self.dof_vel * self.dof_vel_scale,
-                to_target,
-                self.cabinet_dof_pos[:, 3:4],
-                self.cabinet_dof_vel[:, 3:4],
-            ],
-            dim=-1,
-        )
+        lower, upper = self.dof_limits_lower.numpy(), self.dof_limits_upper.numpy()
+        D = self.D
+        obs = np.empty((self.num_envs, self.observation_dim), np.float32)
+        np.divide(2.0 * dof_pos - upper - lower, upper - lower, out=obs[:, 0:D])
+        np.multiply(dof_vel, np.float32(self.dof_vel_scale), out=obs[:, D : 2 * D])
+        np.subtract(drawer_pos, grasp_pos, out=obs[:, 2 * D : 2 * D + 3])
+        obs[:, 2 * D + 3] = cabinet_pos[:, 3]
+        obs[:, 2 * D + 4] = cabinet_vel[:, 3]
+        self.obs_buf = torch.from_numpy(obs)
 
     def _observation(self) -> torch.Tensor:
         return self.obs_buf
