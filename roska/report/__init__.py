@@ -32,7 +32,13 @@ per method, the figures, and the findings in words. ``--readme README`` rewrites
 between README's ``<!-- roska.report results: begin -->`` and ``<!-- roska.report results:
 end -->`` with it (figure links relative to README's folder); ``--check README`` writes nothing
 into README and exits 1 with a unified diff when that section differs from the records (give it
-the ``--out`` that ``--readme`` had). For example::
+the ``--out`` that ``--readme`` had).
+
+Where a folder given holds ``preregistration.json`` (a study's pre-registration:
+:mod:`roska.report.prereg`), ``report.md`` and ``results.md`` start with the pre-registered
+comparisons (each family's paired tests, Holm-adjusted within the family, the verdicts by a
+fixed rule, and whether the runs' first commits descend from the registered one), then a line
+saying that everything below is exploratory; a bad file is an error (exit code 2). For example::
 
     python -m roska.main -m task=ant method=roska,eureka,human,sparse seed=0,1,2
     python -m roska.report multirun/2026-12-13_10-00-00 --out report/ant

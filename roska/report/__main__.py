@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from roska.report.build import write_report
+from roska.report.prereg import PreregError, find_preregistration
 from roska.report.readme import ReadmeError, readme_diff, splice, write_readme
 from roska.report.runs import find_runs
 
@@ -26,7 +27,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         0 when a report with at least one run was written (and, with ``--check``, the README's
         section says what the records say); 1 when no finished run was found or ``--check``
         found a difference (printed as a unified diff); 2 when the README cannot be used (no
-        such file, no markers).
+        such file, no markers) or a run folder's ``preregistration.json`` is bad
+        (:mod:`roska.report.prereg`).
     """
     parser = argparse.ArgumentParser(
         prog="python -m roska.report",
@@ -54,6 +56,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except (OSError, ReadmeError) as err:
             print(f"error: {err}", file=sys.stderr)
             return 2
+    try:
+        find_preregistration(args.runs)  # fail before writing anything
+    except PreregError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
     runs, skipped = find_runs(args.runs)
     if not runs:  # nothing to report: write nothing (an old report stays as it was)
         for note in skipped:

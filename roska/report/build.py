@@ -22,6 +22,7 @@ from roska.report.plots import (
     plot_hns,
     plot_learning_curves,
 )
+from roska.report.prereg import find_preregistration, prereg_section
 from roska.report.readme import alpha_lines, link_prefix, results_section
 from roska.report.runs import (
     Curve,
@@ -647,10 +648,15 @@ def write_report(
 ) -> Path:
     """Write ``report.md``, ``results.md`` and their PNGs into ``out`` for runs already found.
 
+    Where a root holds ``preregistration.json``, ``report.md`` and ``results.md`` start with
+    its section (:func:`~roska.report.prereg.prereg_section`) and a line saying everything
+    below it is exploratory; what follows is the report as it is without one.
+
     Args:
         runs: the runs (labelled, as :func:`~roska.report.runs.find_runs` returns them).
         skipped: notes on what was skipped while searching.
-        roots: the paths searched (for the header).
+        roots: the paths searched (for the header; each is where a
+            ``preregistration.json`` is looked for).
         out: the output folder (created if missing).
         readme: the README that ``results.md`` is for: its figure links are then relative to
             the README's folder (``None``: to ``out``).
@@ -659,7 +665,12 @@ def write_report(
 
     Returns:
         The path of the markdown file.
+
+    Raises:
+        PreregError: a root holds a bad ``preregistration.json``, or the roots more than one
+            (:func:`~roska.report.prereg.find_preregistration`); nothing is written.
     """
+    prereg = find_preregistration(roots)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if any(not r.label for r in runs):
@@ -681,10 +692,15 @@ def write_report(
             lines += section_rewards(runs)
     else:
         lines += ["No finished runs found: nothing to report.", ""]
+    if prereg is not None:
+        lines = prereg_section(prereg, runs, groups, out, "#") + lines
     md = out / "report.md"
     md.write_text("\n".join(lines).rstrip() + "\n")
     links = link_prefix(Path(figures_at or out), None if readme is None else Path(readme))
     section = results_section(runs, groups, links)
+    if prereg is not None:  # links relative to the README's folder, as the figures' are
+        at = out if readme is None else Path(readme).parent
+        section = prereg_section(prereg, runs, groups, at, "###") + section
     (out / "results.md").write_text("\n".join(section) + "\n")
     return md
 

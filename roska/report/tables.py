@@ -4,7 +4,9 @@ The report's layers, each importing only those below it: :mod:`~roska.report.run
 -> this module (statistics over seeds, the paired differences, HNS, cell formats) ->
 :mod:`~roska.report.plots` (figures and their file names) -> :mod:`~roska.report.readme` (the
 README's section) -> :mod:`~roska.report.build` (``report.md`` and ``results.md``) ->
-:mod:`~roska.report.__main__` (the command line).
+:mod:`~roska.report.__main__` (the command line). :mod:`~roska.report.prereg` (the
+pre-registered comparisons) sits between this module and the build: it imports only the
+reading and this module.
 """
 
 from __future__ import annotations
@@ -285,14 +287,15 @@ def fmt_p(p: float) -> str:
     return "< 0.001" if p < 0.0005 else f"{p:.3f}"
 
 
-def fmt_diff(mean: float, half: float, n: int) -> str:
+def fmt_diff(mean: float, half: float, n: int, show_n: bool = True) -> str:
     """A paired difference as ``"+0.12 ± 0.30 (n=3)"`` (signed; :data:`DASH` without pairs;
-    a mean that rounds to 0 is ``0.00``, never ``-0.00``)."""
+    a mean that rounds to 0 is ``0.00``, never ``-0.00``; without ``(n=...)`` unless
+    ``show_n``)."""
     if n == 0 or not math.isfinite(mean):
         return DASH
     if round(mean, _decimals(mean, half)) == 0:
         mean = 0.0
-    text = fmt_mean_ci(mean + 0.0, half, n)
+    text = fmt_mean_ci(mean + 0.0, half, n, show_n=show_n)
     return text if text.startswith("-") or mean == 0 else "+" + text
 
 
