@@ -35,10 +35,7 @@ from roska.envs.base import (
     field_lines,
     with_overrides,
 )
-from roska.envs.torch_utils import (
-    quat_rotate_many,
-    unscale,
-)
+from roska.envs.torch_utils import quat_rotate_many
 
 __all__ = [
     "AntTask",
@@ -477,17 +474,45 @@ def _state(task: LocomotionTask, state: Mapping[str, Any] | None) -> Mapping[str
 
 def _heading_up(
     s: Mapping[str, Any], heading_weight: float, up_weight: float
-) -> tuple[torch.Tensor, torch.Tensor]:
-    heading_proj = s["heading_proj"]
-    heading = torch.where(
-        heading_proj > 0.8,
-        torch.full_like(heading_proj, heading_weight),
-        heading_weight * heading_proj / 0.8,
+) -> tuple[np.ndarray, np.ndarray]:
+    heading_proj = s["heading_proj"].numpy()
+    one = heading_proj.dtype.type
+    heading = np.where(
+        heading_proj > 0.8, one(heading_weight), heading_weight * heading_proj / 0.8
     )
-    up = torch.where(
-        s["up_proj"] > 0.93, torch.full_like(heading_proj, up_weight), torch.zeros_like(heading_proj)
-    )
+    up = np.where(s["up_proj"].numpy() > 0.93, one(up_weight), one(0.0))
     return heading, up
+
+
+def _row_sum(x: np.ndarray) -> np.ndarray:
+    """``x.sum(-1)`` as torch sums (its own order of additions), for ``x [N, D]``."""
+    return torch.from_numpy(x).sum(-1).numpy()
+
+
+def _locomotion_reward(
+    s: Mapping[str, Any], p: LocomotionParams, costs: Mapping[str, np.ndarray]
+) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
+    """The terms both rewards share, then ``costs``; the total, or ``death_cost`` if fallen.
+
+    In numpy where the operations are exactly rounded (the same values as torch's), the sums
+    in torch: the values of the torch code this replaced, bit for bit.
+    """
+    heading, up = _heading_up(s, p.heading_weight, p.up_weight)
+    actions = s["actions"].numpy()
+    parts = {
+        "progress_reward": (s["potentials"].numpy() - s["prev_potentials"].numpy()).astype(
+            np.float32
+        ),
+        "alive_reward": np.full_like(heading, p.alive_reward_scale),
+        "up_reward": up,
+        "heading_reward": heading,
+        "actions_cost": -p.actions_cost_scale * _row_sum(actions * actions),
+        **costs,
+    }
+    total = torch.from_numpy(np.stack(list(parts.values()))).sum(0).numpy()
+    fallen = s["torso_position"].numpy()[:, 2] < p.termination_height
+    total = np.where(fallen, total.dtype.type(p.death_cost), total)
+    return torch.from_numpy(total), {k: torch.from_numpy(v) for k, v in parts.items()}
 
 
 class AntTask(LocomotionTask):
@@ -526,24 +551,19 @@ class AntTask(LocomotionTask):
         """
         p = self.params
         s = _state(self, state)
-        heading, up = _heading_up(s, p.heading_weight, p.up_weight)
-        actions = s["actions"]
-        dof_pos_scaled = unscale(s["dof_pos"], s["dof_limits_lower"], s["dof_limits_upper"])
-        terms = {
-            "progress_reward": (s["potentials"] - s["prev_potentials"]).float(),
-            "alive_reward": torch.full_like(heading, p.alive_reward_scale),
-            "up_reward": up,
-            "heading_reward": heading,
-            "actions_cost": -p.actions_cost_scale * (actions**2).sum(-1),
-            "electricity_cost": -p.energy_cost_scale
-            * (actions * s["dof_vel"] * p.dof_vel_scale).abs().sum(-1),
-            "dof_at_limit_cost": -p.joints_at_limit_cost_scale
-            * (dof_pos_scaled > 0.99).float().sum(-1),
-        }
-        total = torch.stack(list(terms.values())).sum(0)
-        fallen = s["torso_position"][:, 2] < p.termination_height
-        total = torch.where(fallen, torch.full_like(total, p.death_cost), total)
-        return total, terms
+        actions, dof_vel = s["actions"].numpy(), s["dof_vel"].numpy()
+        lower, upper = s["dof_limits_lower"].numpy(), s["dof_limits_upper"].numpy()
+        dof_pos_scaled = (2.0 * s["dof_pos"].numpy() - upper - lower) / (upper - lower)
+        at_limit = (dof_pos_scaled > 0.99).astype(np.float32)
+        return _locomotion_reward(
+            s,
+            p,
+            {
+                "electricity_cost": -p.energy_cost_scale
+                * _row_sum(np.abs(actions * dof_vel * p.dof_vel_scale)),
+                "dof_at_limit_cost": -p.joints_at_limit_cost_scale * _row_sum(at_limit),
+            },
+        )
 
 
 class HumanoidTask(LocomotionTask):
@@ -592,24 +612,19 @@ class HumanoidTask(LocomotionTask):
         """
         p = self.params
         s = _state(self, state)
-        heading, up = _heading_up(s, p.heading_weight, p.up_weight)
-        actions = s["actions"]
-        efforts = s["motor_efforts"]
+        actions, dof_vel = s["actions"].numpy(), s["dof_vel"].numpy()
+        efforts = s["motor_efforts"].numpy()
         ratio = efforts / efforts.max()
-        dof_pos_scaled = unscale(s["dof_pos"], s["dof_limits_lower"], s["dof_limits_upper"])
-        scaled_cost = p.joints_at_limit_cost_scale * (dof_pos_scaled.abs() - 0.98) / 0.02
-        at_limit = (dof_pos_scaled.abs() > 0.98).float()
-        terms = {
-            "progress_reward": (s["potentials"] - s["prev_potentials"]).float(),
-            "alive_reward": torch.full_like(heading, p.alive_reward_scale),
-            "up_reward": up,
-            "heading_reward": heading,
-            "actions_cost": -p.actions_cost_scale * (actions**2).sum(-1),
-            "electricity_cost": -p.energy_cost_scale
-            * ((actions * s["dof_vel"] * p.dof_vel_scale).abs() * ratio).sum(-1),
-            "dof_at_limit_cost": -(at_limit * scaled_cost * ratio).sum(-1),
-        }
-        total = torch.stack(list(terms.values())).sum(0)
-        fallen = s["torso_position"][:, 2] < p.termination_height
-        total = torch.where(fallen, torch.full_like(total, p.death_cost), total)
-        return total, terms
+        lower, upper = s["dof_limits_lower"].numpy(), s["dof_limits_upper"].numpy()
+        dof_pos_scaled = (2.0 * s["dof_pos"].numpy() - upper - lower) / (upper - lower)
+        scaled_cost = p.joints_at_limit_cost_scale * (np.abs(dof_pos_scaled) - 0.98) / 0.02
+        at_limit = (np.abs(dof_pos_scaled) > 0.98).astype(np.float32)
+        return _locomotion_reward(
+            s,
+            p,
+            {
+                "electricity_cost": -p.energy_cost_scale
+                * _row_sum(np.abs(actions * dof_vel * p.dof_vel_scale) * ratio),
+                "dof_at_limit_cost": -_row_sum(at_limit * scaled_cost * ratio),
+            },
+        )
