@@ -436,10 +436,12 @@ class LocomotionTask(BatchedTask):
     def _task_score(self) -> torch.Tensor:
         # The paper's F = cur_dist - prev_dist travelled towards the target, per second:
         # (prev_distance - distance) / dt == potentials - prev_potentials (Eureka's fitness).
-        return (self.potentials - self.prev_potentials).float()
+        return torch.from_numpy(
+            (self.potentials.numpy() - self.prev_potentials.numpy()).astype(np.float32)
+        )
 
     def _terminated(self) -> torch.Tensor:
-        return self.torso_position[:, 2] < self.params.termination_height
+        return torch.from_numpy(self.torso_position.numpy()[:, 2] < self.params.termination_height)
 
 
 #: the torso's up (z) and forward (x) axes in its own frame, rotated to the world each step
