@@ -532,7 +532,9 @@ class HandTask(BatchedTask):
         # Every field is a new tensor each step (callers keep them).
         N, F, D = self.num_envs, self.F, self.D
         qpos_raw = self._qpos
-        qvel = self._qvel.astype(np.float32, order="C")
+        # (torch's cast, whose layout the views below keep, as before)
+        qvel_t = torch.from_numpy(self._qvel).float()
+        qvel = qvel_t.numpy()
         o, v = self._obj_qadr, self._obj_dadr
         pose = np.empty((N, 7), np.float32)
         pose[:, 0:3] = qpos_raw[:, o : o + 3]
@@ -540,7 +542,7 @@ class HandTask(BatchedTask):
         pose[:, 6] = qpos_raw[:, o + 3]
         obj_rot = pose[:, 3:7]
         self.object_pose = torch.from_numpy(pose)
-        self.object_linvel = torch.from_numpy(qvel)[:, v : v + 3]
+        self.object_linvel = qvel_t[:, v : v + 3]
         # MuJoCo's free joint holds the angular velocity in the body frame; IsaacGym's root
         # state holds it in the world frame.
         angvel = quat_rotate_many(obj_rot, np.ascontiguousarray(qvel[None, :, v + 3 : v + 6]))[0]
@@ -559,9 +561,9 @@ class HandTask(BatchedTask):
             sensors = np.array(self._sensordata[:, b : b + 6 * F], np.float32)
             self.vec_sensor_tensor = torch.from_numpy(sensors)
         dof_pos = qpos_raw[:, self._hand_qadr_np].astype(np.float32, order="C")
-        dof_vel = np.ascontiguousarray(qvel[:, self._hand_dadr_np])
         self.dof_pos = torch.from_numpy(dof_pos)
-        self.dof_vel = torch.from_numpy(dof_vel)
+        self.dof_vel = qvel_t[:, self._hand_dadr]
+        dof_vel = self.dof_vel.numpy()
         # (numpy's fancy index leaves this one column-major, as it always was)
         dof_force = self._qfrc[:, self._hand_dadr_np].astype(np.float32)
         self.dof_force = torch.from_numpy(dof_force)

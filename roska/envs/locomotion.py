@@ -374,9 +374,9 @@ class LocomotionTask(BatchedTask):
         dof_vel = qvel[:, self._dadr].astype(np.float32, order="C")
         self.dof_pos = torch.from_numpy(dof_pos)
         self.dof_vel = torch.from_numpy(dof_vel)
-        # (numpy's fancy index leaves this one column-major, as it always was)
-        dof_force = self._qfrc[:, self._dadr].astype(np.float32)
-        self.dof_force = torch.from_numpy(dof_force)
+        # (torch's cast of numpy's fancy index, whose layout (column-major) it keeps, as before)
+        self.dof_force = torch.from_numpy(self._qfrc[:, self._dadr]).float()
+        dof_force = self.dof_force.numpy()
         sensors = self._sensordata[:, : 6 * self.num_feet].astype(np.float32, order="C")
         self.sensor_force_torques = torch.from_numpy(sensors)
         if ids is not None:
