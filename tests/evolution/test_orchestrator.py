@@ -179,8 +179,8 @@ def test_dynamic_population_keeps_best_until_improvement(tmp_path, monkeypatch):
 
 def _comparable(summary):
     return {k: v for k, v in summary.to_json().items()
-            if k not in ("wall_s", "run_wall_s", "processes", "best_reward", "best_checkpoint",
-                         "best_history")}
+            if k not in ("wall_s", "run_wall_s", "processes", "commits", "best_reward",
+                         "best_checkpoint", "best_history")}
 
 
 def test_resume_after_kill_gives_the_same_summary(tmp_path, roska_run):
@@ -194,6 +194,7 @@ def test_resume_after_kill_gives_the_same_summary(tmp_path, roska_run):
     assert _comparable(resumed) == _comparable(uninterrupted)
     # the run's time is both processes'; the summary's wall_s only the last one's
     assert uninterrupted.processes == 1 and resumed.processes == 2
+    assert len(uninterrupted.commits) == 1 and len(resumed.commits) == 2  # one per process
     assert uninterrupted.run_wall_s >= uninterrupted.wall_s
     entries = json.loads((tmp_path / "clock.json").read_text())["wall_s"]
     assert entries[0] == killed_s[0]

@@ -54,9 +54,10 @@ def write_config(run_dir, cfg):
 
 
 def comparable(summary, run_dir):
-    """A summary's figures, its paths relative to ``run_dir`` (wall time and processes left out)."""
+    """A summary's figures, its paths relative to ``run_dir`` (wall time, processes and their
+    commits left out)."""
     data = summary.to_json()
-    for key in ("wall_s", "run_wall_s", "processes"):
+    for key in ("wall_s", "run_wall_s", "processes", "commits"):
         data.pop(key)
     root = str(Path(run_dir).resolve())
 
