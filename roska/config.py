@@ -696,6 +696,13 @@ class Config:
     ``logger``: :data:`LOGGERS`; ``wandb`` (the ``wandb`` extra) logs the run-level records to
     Weights & Biases (``WANDB_MODE=offline``: to files under the run directory only) and the
     jobs' scalars to CSV.
+
+    ``design``: a study's design, for a sweep whose grid is not a full product: run name
+    without the seed (``<task>_<method row>``, :meth:`design_name`, e.g. ``ant_roska`` or
+    ``humanoid_roska_fixed_alpha1``) -> its number of seeds ``n`` (seeds ``0 .. n-1``). A job
+    of the sweep that it does not hold is skipped before it writes anything
+    (:meth:`outside_design`); empty (the default): every job runs. It selects jobs only, so a
+    run's directory is compared without it (:data:`roska.rundir.SAFE_KEYS`).
     """
 
     task: TaskConfig = field(default_factory=TaskConfig)
@@ -715,6 +722,31 @@ class Config:
     progress: bool = True
     mujoco_threads: int = 2
     torch_threads: int = 1
+    design: dict[str, int] = field(default_factory=dict)
+
+    def design_name(self) -> str:
+        """The run's name without its seed, ``<task>_<method row>`` (:func:`row_dir_name`): the
+        keys of ``design``, and the study's directory names before ``_seed<seed>``.
+
+        >>> c = Config()
+        >>> c.task.name, c.method.name = "ant", "roska_fixed"
+        >>> c.method.search, c.method.alpha = "fixed", 1.0
+        >>> c.design_name()
+        'ant_roska_fixed_alpha1'
+        """
+        m = self.method
+        return f"{self.task.name}_{row_dir_name(m.name, m.search, m.alpha)}"
+
+    def outside_design(self) -> str | None:
+        """Why this job is not in the study's ``design`` (``None``: it is, or there is none)."""
+        if not self.design:
+            return None
+        name = self.design_name()
+        if name not in self.design:
+            return f"{name} is not in the study's design"
+        if self.seed >= self.design[name]:
+            return f"{name} has seeds 0-{self.design[name] - 1} in the study's design, not {self.seed}"
+        return None
 
     def validate(self) -> None:
         self.llm.validate()
@@ -743,6 +775,9 @@ class Config:
         _check(0 <= self.seed < 2**31, "seed", f"must be in [0, 2**31), got {self.seed}")
         _check(self.resume is None or self.resume.strip() != "", "resume",
                "must be a run directory or auto, got an empty string")
+        for name, seeds in self.design.items():
+            _check(bool(name.strip()), "design", "a run name (<task>_<method row>) is empty")
+            _check(seeds >= 1, f"design.{name}", f"must be a number of seeds >= 1, got {seeds}")
 
 
 def row_dir_name(name: str, search: str, alpha: float) -> str:

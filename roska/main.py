@@ -234,6 +234,13 @@ def hydra_main(dcfg: DictConfig) -> float:
     try:
         check_config_keys(dcfg)
         cfg, run_dir, resumed = resolve(dcfg)
+        outside = cfg.outside_design()
+        if outside is not None:
+            # a sweep's job that the study does not run: nothing written (Hydra's directory
+            # is removed below)
+            print(f"roska: {outside}: skipped", flush=True)
+            run_dir = None
+            return math.nan
         print(announce(cfg, run_dir, resumed), flush=True)
         s = run(cfg, run_dir, resumed)
     except KeyboardInterrupt:

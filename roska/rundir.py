@@ -44,6 +44,7 @@ SAFE_KEYS = (
     "logger",
     "mujoco_threads",
     "results_dir",
+    "design",
 )
 #: compared neither: where the run resumes from
 IGNORED_KEYS = (*SAFE_KEYS, "resume")

@@ -162,6 +162,20 @@ def test_the_study_command_publishes_skips_what_is_present_and_resumes(tmp_path)
 
 
 @pytest.mark.e2e
+def test_a_sweeps_job_outside_the_design_is_skipped_and_writes_nothing(tmp_path):
+    p = _study("scale=smoke", "task=ant", "method=sparse,human", "seed=0,1", "eval.episodes=2",
+               "+design.ant_sparse=1", f"hydra.sweep.dir={tmp_path / 'runs'}",
+               f"results_dir={tmp_path / 'results'}", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = p.stdout + p.stderr
+    assert "ant_human is not in the study's design: skipped" in out
+    assert "ant_sparse has seeds 0-0 in the study's design, not 1: skipped" in out
+    assert [d.name for d in (tmp_path / "results").iterdir()] == ["ant_sparse_seed0"]
+    assert sorted(d.name for d in (tmp_path / "runs").iterdir()) == [
+        "ant_sparse_seed0", "multirun.yaml"]
+
+
+@pytest.mark.e2e
 def test_a_run_directory_of_another_config_is_refused_by_resume_auto(tmp_path):
     run_dir = tmp_path / "run"
     cfg, _ = _smoke_run(tmp_path, run_dir)
