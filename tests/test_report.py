@@ -889,3 +889,14 @@ def test_validation_frames_get_their_own_column_only_where_runs_validated(tmp_pa
     cells = [c.strip() for c in row.split("|")]
     col = [c.strip() for c in header.split("|")].index("validation frames")
     assert cells[col] == "1,024 (0–2,048)"  # mean over the seeds, the range
+
+
+def test_each_probe_is_compared_with_roska_after_the_controls():
+    from roska.report.readme import comparisons
+
+    assert comparisons(["roska_bo4x", "eureka", "roska", "human_tts", "roska_frozen",
+                        "roska_tinit_eureka"]) == [
+        ("roska", "eureka"), ("roska", "roska_frozen"), ("roska", "human_tts"),
+        ("roska_frozen", "eureka"), ("roska_tinit_eureka", "roska"), ("roska_bo4x", "roska")]
+    # without ROSKA's runs a probe has nothing to be compared with
+    assert comparisons(["roska_bo4x", "eureka"]) == []

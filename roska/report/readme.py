@@ -60,6 +60,10 @@ FIXED_RATIO_ROWS = ("roska_fixed",)
 #: Other paired comparisons, after ROSKA's: its control without reward revisions against
 #: Eureka (what policy evolution gains without the designer's revisions).
 CONTROLS = (("roska_frozen", "eureka"),)
+#: Rows that change one budget of ROSKA's (the probes of ``results/cpu2/PREREGISTRATION.md``:
+#: batch 0 trained for T_eureka, SC-BO's evaluations 4x longer), each compared with ROSKA:
+#: ``<probe> − roska``, after the controls.
+PROBES = ("roska_tinit_eureka", "roska_bo4x")
 #: Names of rows in sentences.
 DISPLAY = {"roska": "ROSKA", "eureka": "Eureka"}
 #: Table 2's rows besides the fixed ratios, with what they search.
@@ -84,14 +88,20 @@ def _cell(groups: Groups, key: tuple[str, str, str], score: Score) -> str:
 def comparisons(methods: Sequence[str]) -> list[tuple[str, str]]:
     """The paired comparisons of one task: ROSKA minus Eureka, roska_frozen, each fixed-ratio
     variant and each matched baseline (those of ``methods``, in table order), then
-    :data:`CONTROLS`."""
+    :data:`CONTROLS`, then each of :data:`PROBES` minus ROSKA.
+
+    >>> comparisons(["roska_bo4x", "eureka", "roska", "human_tts", "roska_frozen"])
+    [('roska', 'eureka'), ('roska', 'roska_frozen'), ('roska', 'human_tts'), \
+('roska_frozen', 'eureka'), ('roska_bo4x', 'roska')]
+    """
     pairs = []
     if "roska" in methods:
         refs = [m for m in REFERENCES if m in methods]
         refs += [m for m in order_methods(methods) if base_method(m) in FIXED_RATIO_ROWS]
         refs += [m for m in order_methods(methods) if is_matched_baseline(m)]
         pairs = [("roska", ref) for ref in refs]
-    return pairs + [(a, b) for a, b in CONTROLS if a in methods and b in methods]
+    pairs += [(a, b) for a, b in CONTROLS if a in methods and b in methods]
+    return pairs + [(p, "roska") for p in PROBES if p in methods and "roska" in methods]
 
 
 def _score_table(
