@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import math
 import os
 import re
 import subprocess
@@ -53,6 +54,26 @@ def test_default_main_job_is_roska_and_runs_at_smoke_scale(tmp_path):
     assert "2 batches asked" in q.stdout.splitlines()[0]
     assert json.loads((tmp_path / "summary.json").read_text())["mts"] == summary["mts"]
     assert not (tmp_path / "again").exists()
+
+
+@pytest.mark.e2e
+@pytest.mark.parametrize("fitness", ["mts", "smoothed", "validation"])
+def test_each_fitness_runs_roska_and_names_itself_its_kept_epoch_and_se(tmp_path, fitness):
+    p = _run(
+        "task=ant", "method=roska", "scale=smoke", f"fitness={fitness}",
+        "method.initial_points=[0.0,1.0]", "method.bo_evaluations=3", "progress=false",
+        f"hydra.run.dir={tmp_path}", cwd=ROOT,
+    )
+    assert p.returncode == 0, p.stderr[-3000:]
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert (s["fitness"], s["keep"]) == (fitness, "best")
+    assert s["fitness_se"] > 0 and math.isfinite(s["fitness_se"])
+    # the kept state's epoch within its job, the same number best/best.json names
+    best = json.loads((tmp_path / "best" / "best.json").read_text())
+    assert s["best_epoch"] == best["best_epoch"] >= 1
+    assert s["fitness_value"] == pytest.approx(best["score"])
+    # validation episodes are env steps too: counted for that fitness only
+    assert (s["validation_frames"] > 0) == (fitness == "validation")
 
 
 @pytest.mark.e2e
