@@ -900,3 +900,34 @@ def test_each_probe_is_compared_with_roska_after_the_controls():
         ("roska_frozen", "eureka"), ("roska_tinit_eureka", "roska"), ("roska_bo4x", "roska")]
     # without ROSKA's runs a probe has nothing to be compared with
     assert comparisons(["roska_bo4x", "eureka"]) == []
+
+
+def test_replacements_count_the_margin_in_the_winners_standard_errors():
+    from roska.report.runs import Run
+    from roska.report.tables import replacement_table
+
+    def run(seed, batches, jobs):
+        rounds = [BatchRecord(b, 0, [CandidateRecord(b, 0, "w", "ok", job=f"j{b}")], outcome,
+                              "w", score, before) for b, score, before, outcome in batches]
+        results = {f"j{b}": JobResult(key=f"j{b}", fitness_se=se, best_epoch=ep)
+                   for b, se, ep in jobs}
+        s = Summary(task="ant", method="roska", scale="cpu", seed=seed)
+        return Run(Path(f"/r{seed}"), s, rounds=rounds, jobs=results)
+
+    # seed 0: batch 1 beats V = 1.0 by 0.1 with se 0.05 (m = 2.0), batch 2 does not (1.05 <
+    # 1.1); seed 1: batch 1 beats V = 2.0 by 0.03, se 0.06 (m = 0.5). Median of (2.0, 0.5):
+    # 1.25; one margin below 1 se, one below 2 (2.0 is not); kept epochs 9 and 29: median 19
+    runs = [run(0, [(0, 1.0, None, "new best"), (1, 1.1, 1.0, "new best"),
+                    (2, 1.05, 1.1, "kept")], [(1, 0.05, 9), (2, 0.05, 40)]),
+            run(1, [(0, 2.0, None, "new best"), (1, 2.03, 2.0, "new best")], [(1, 0.06, 29)])]
+    headers, rows = replacement_table(runs, "cpu")
+    assert headers[3:8] == ["batches after the first", "replacements",
+                            "margin / se: median (range)", "margin < 1 se", "margin < 2 se"]
+    assert rows == [["ant", "roska", "2", "3", "2", "1.2 (0.5–2.0)", "1", "1", "19 (9–29)"]]
+    # another scale: nothing
+    assert replacement_table(runs, "small") == (headers, [])
+    # records from before the fitness option (no se, no kept epoch): counted, not measured
+    for r in runs:
+        r.jobs.clear()
+    assert replacement_table(runs, "cpu")[1] == [
+        ["ant", "roska", "2", "3", "2", "—", "—", "—", "—"]]

@@ -47,6 +47,7 @@ from roska.report.tables import (
     mean_ci,
     mean_std,
     paired_test,
+    replacement_table,
 )
 
 #: The README line after which the generated section starts.
@@ -236,6 +237,34 @@ def _hns(runs: Sequence[Run], groups: Groups, scale: str) -> list[str]:
     ]
 
 
+def replacement_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
+    """The table of theta_best's replacements (:func:`~roska.report.tables.replacement_table`).
+
+    Args:
+        runs: the runs.
+        scale: the scale tabulated.
+        level: the markdown heading level of its title (``###`` adds the scale to it).
+
+    Returns:
+        The lines (none when no row of this scale compares its later batches with V).
+    """
+    headers, rows = replacement_table(runs, scale)
+    if not rows:
+        return []
+    return [
+        f"{level} Replacements of theta_best" + (f", scale={scale}" if level == "###" else ""),
+        "",
+        "Batches after the first whose winner beat V (the best fitness before it), over every "
+        "seed; the margin is (winner's fitness − V) in the winner's standard error (below 1 or "
+        "2: within what one fitness's noise makes); the kept epoch is where, in the winner's "
+        "job (its chosen trial's epochs, then its training after it), the state its fitness "
+        "scored lies.",
+        "",
+        *md_table(headers, rows),
+        "",
+    ]
+
+
 def alpha_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
     """The table of the alphas chosen per batch (:func:`~roska.report.tables.alpha_table`).
 
@@ -389,6 +418,7 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
             ]
         lines += _table2(groups, sub, scale)
         lines += alpha_lines(sub, scale)
+        lines += replacement_lines(sub, scale)
         lines += _table3(groups, sub, scale)
         lines += _hns(runs, groups, scale)
         lines += _cost(sub)

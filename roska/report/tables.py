@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import statistics
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any, NamedTuple
 
@@ -565,3 +566,69 @@ def alpha_table(runs: Sequence[Run], scale: str) -> tuple[list[str], list[list[s
         rows.append(cells)
     headers = ["task", "method", "n", *(f"batch {b}" for b in batches), "all batches"]
     return headers, rows, [f"{t} {m}" for t, m in keys if not searched[t, m]]
+
+
+def replacement_table(runs: Sequence[Run], scale: str) -> tuple[list[str], list[list[str]]]:
+    """How far each batch that replaced theta_best beat V, and where its kept state lay.
+
+    A batch after the first replaces theta_best when its winner's fitness ``f`` beats V, the
+    best fitness before it (``rounds.json``: ``winner_score``, ``best_score_before``). The
+    margin is counted in the winner's standard error ``se`` (its job's ``fitness_se``):
+    ``m = (f - V) / se``. A margin below 1 or 2 is a replacement the noise of one fitness
+    could have made. The kept epoch is the winner's ``best_epoch``: epochs of its job's
+    lineage (the chosen trial's epochs, then the training after it) trained by the state the
+    fitness scored.
+
+    Args:
+        runs: the runs.
+        scale: the scale whose rows are tabulated.
+
+    Returns:
+        ``(headers, rows)``: a row per task and method whose later batches record V (ROSKA's
+        rows compare with it; Eureka's record its best so far) with its runs, batches after the first, replacements, the median and
+        range of ``m``, replacements with ``m < 1`` and ``m < 2``, and the median and range of
+        the winners' kept epochs (a dash where the records lack the standard errors or the
+        epochs: a run written before the fitness option); no rows when no run records V.
+    """
+    per_row: dict[tuple[str, str], dict[str, Any]] = {}
+    for r in by_seed(x for x in runs if x.scale == scale):
+        later = [b for b in r.rounds if b.batch > 0 and finite(b.best_score_before)]
+        if not later:
+            continue
+        row = per_row.setdefault((r.task, r.method),
+                                 {"seeds": set(), "batches": 0, "margins": [], "epochs": []})
+        row["seeds"].add(r.seed)
+        for b in later:
+            row["batches"] += 1
+            won = [c for c in b.candidates if c.name == b.winner and c.job]
+            score, before = b.winner_score, b.best_score_before
+            if not won or score is None or before is None or not score > before:
+                continue
+            job = r.jobs.get(won[0].job or "")
+            se = job.fitness_se if job is not None else math.nan
+            row["margins"].append((score - before) / se if finite(se) and se > 0 else math.nan)
+            if job is not None and job.best_epoch >= 0:
+                row["epochs"].append(job.best_epoch)
+    keys = sorted(per_row, key=lambda k: (order_tasks(x for x, _ in per_row).index(k[0]),
+                                          order_methods(m for _, m in per_row).index(k[1])))
+
+    def spread(values: Sequence[float], fmt: str) -> str:
+        vals = sorted(v for v in values if finite(v))
+        if not vals:
+            return DASH
+        return f"{format(statistics.median(vals), fmt)} ({format(vals[0], fmt)}–" \
+               f"{format(vals[-1], fmt)})"
+
+    rows = []
+    for k in keys:
+        row = per_row[k]
+        margins = [m for m in row["margins"] if finite(m)]
+        rows.append([k[0], k[1], str(len(row["seeds"])), str(row["batches"]),
+                     str(len(row["margins"])), spread(margins, ".1f"),
+                     *((str(sum(m < 1 for m in margins)), str(sum(m < 2 for m in margins)))
+                       if margins else (DASH, DASH)),
+                     spread(row["epochs"], ".0f")])
+    headers = ["task", "method", "n", "batches after the first", "replacements",
+               "margin / se: median (range)", "margin < 1 se", "margin < 2 se",
+               "kept epoch of the winner: median (range)"]
+    return headers, rows
