@@ -9,7 +9,9 @@ commit, which every summary names). It prints:
 * per run: the fitness and kept state of each side, the held-out test of the kept policy
   (64 episodes; mean [95 % interval over episodes]), MTS, the final window (mean task score of
   the kept policy's last 10 % of epochs), the kept state's epoch and the wall time;
-* per task x method and over all pairs: the paired difference pilot − reference of each score,
+* per task x method and over all pairs: the paired difference pilot − reference of each score
+  (held-out, MTS, final window, and the inflation: the number the decisions compared for the
+  final policy, its fitness value V, minus its held-out test),
   mean ± the half-width of its 95 % t-interval over the pairs and the paired t-test's p
   (unadjusted: the pilot is descriptive, its comparisons were not registered).
 
@@ -29,11 +31,21 @@ from pathlib import Path
 from roska.report.runs import Run, find_runs
 from roska.report.tables import fmt_diff, fmt_p, md_table, paired_test
 
-#: the scores compared (heading, what it reads from a run)
+
+def decided_on(r: Run) -> float:
+    """The number the run's decisions compared for its final policy: its fitness value (V),
+    or, in a summary written before the fitness option, its MTS (the fitness then)."""
+    v = r.summary.fitness_value
+    return v if isinstance(v, float) and math.isfinite(v) else r.mts
+
+
+#: the scores compared (heading, what it reads from a run); "inflation" is how far the number
+#: the decisions used lies above what the kept policy then scores on held-out episodes
 SCORES: tuple[tuple[str, Callable[[Run], float]], ...] = (
     ("held-out", lambda r: r.eval_score),
     ("MTS", lambda r: r.mts),
     ("final window", lambda r: r.final_window),
+    ("inflation", lambda r: decided_on(r) - r.eval_score),
 )
 
 
