@@ -1,0 +1,5 @@
+- seed=2
+- task=humanoid
+- method=roska
+- +study=cpu_fitness
+- results_dir=/work/main/results/cpu_fitness
