@@ -50,10 +50,14 @@ $(VENV)/.study-installed: $(VENV)/.installed
 	$(PY) -m pip install --quiet -c constraints.txt -e '.[sweep]'
 	touch $@
 
-# the CPU study (README): trains what results/cpu/ lacks, then regenerates the README's section
+# a CPU study (README): trains what results/$(STUDY)/ lacks, then regenerates its page's
+# section. STUDY=cpu2 (default): the pre-registered study (docs/study-cpu2.md); STUDY=cpu: the
+# first edition, fitness=mts (docs/study.md)
+STUDY ?= cpu2
+STUDY_PAGE = $(if $(filter cpu,$(STUDY)),docs/study.md,docs/study-$(STUDY).md)
 study: $(VENV)/.study-installed
-	$(PY) -m roska.main -m +study=cpu $(ARGS)
-	$(PY) -m roska.report results/cpu --out docs/results/cpu/figures --readme docs/study.md
+	$(PY) -m roska.main -m +study=$(STUDY) $(ARGS)
+	$(PY) -m roska.report results/$(STUDY) --out docs/results/$(STUDY)/figures --readme $(STUDY_PAGE)
 
 $(VENV)/.bench: $(VENV)/.installed benchmarks/requirements.txt
 	$(PY) -m pip install --quiet -c constraints.txt -r benchmarks/requirements.txt

@@ -18,12 +18,15 @@ nav:
   - Reliability and the security model: reliability.md
   - Performance: performance.md
   - The CPU study: study.md
+  - "The pre-registered study (cpu2)": study-cpu2.md
   - Development: development.md
   - API reference: api.md
-# docs/results links to the committed results/: only its figures belong to the site
+# docs/results links to the committed results/: only its figures and pre-registrations belong
+# to the site
 exclude_docs: |
   results/**
   !results/**/*.png
+  !results/**/PREREGISTRATION.md
 markdown_extensions:
   - tables
   - admonition

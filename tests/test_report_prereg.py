@@ -7,6 +7,7 @@ two-sided p of t is ``1 - t / sqrt(t^2 + 2)``, the 97.5 % quantile 4.302653).
 
 import json
 import math
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -442,3 +443,35 @@ def test_provenance_not_checked_without_a_commit_git_or_repository(repo, tmp_pat
     # and the report is written all the same
     lines = prereg_section(prereg, runs, group_runs(runs), study)
     assert any("not checked: git is not available." in line for line in lines)
+
+
+def test_a_sensitivity_re_tests_a_family_on_its_seeds_without_verdicts(tmp_path):
+    root = _study(tmp_path / "study")
+    sens = [{"name": "unseen seeds", "family": "primary", "seeds": [2, 1]}]
+    prereg = Preregistration.load(_write_prereg(root, sensitivity=sens))
+    assert prereg.sensitivity[0].seeds == (1, 2)
+    runs, _ = find_runs([root])
+    text = "\n".join(prereg_section(prereg, runs, group_runs(runs), root))
+    part = text[text.index("#### Sensitivity: unseen seeds"):text.index("#### Provenance")]
+    # ant, seeds 1 and 2: differences 1.0, 1.1: mean 1.05, s = 0.1 / sqrt 2, t = 21 with one
+    # degree of freedom (Cauchy): p = 1 - (2 / pi) atan 21 = 0.030; half-width
+    # 12.706 x (0.1 / sqrt 2) / sqrt 2 = 0.64. humanoid: 2, 3: mean 2.5, t = 5,
+    # p = 1 - (2 / pi) atan 5 = 0.126, half-width 12.706 x 0.5 = 6.35
+    assert (1 - 2 / math.pi * math.atan(21)) == pytest.approx(0.0303, abs=1e-4)
+    assert "| ant | cpu | roska − eureka | 2 | +1.05 ± 0.64 | 0.030 |" in part
+    assert "| humanoid | cpu | roska − eureka | 2 | +2.50 ± 6.35 | 0.126 |" in part
+    assert "verdict" not in part.splitlines()[4]  # the table's header: no verdict column
+    # the families' own verdicts are unchanged
+    assert text.index("### primary") < text.index("#### Sensitivity")
+
+
+@pytest.mark.parametrize("sens, key", [
+    ([{"name": "x", "family": "tertiary", "seeds": [1]}], "sensitivity[0].family"),
+    ([{"name": "x", "family": "primary", "seeds": []}], "sensitivity[0].seeds"),
+    ([{"name": "x", "family": "primary", "seeds": [True]}], "sensitivity[0].seeds"),
+    ([{"name": "x", "family": "primary"}], "sensitivity[0].seeds"),
+    ({"name": "x"}, "sensitivity"),
+])
+def test_a_bad_sensitivity_names_its_key(tmp_path, sens, key):
+    with pytest.raises(PreregError, match=re.escape(f"key '{key}'")):
+        Preregistration.load(_write_prereg(tmp_path, sensitivity=sens))

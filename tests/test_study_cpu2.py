@@ -93,3 +93,18 @@ def test_a_bad_design_fails_at_start_up_naming_its_key(design, key):
     cfg = Config(design=design)
     with pytest.raises(ConfigError, match=key):
         cfg.validate()
+
+
+def test_every_registered_comparison_names_the_label_a_run_of_the_grid_gets():
+    # a misspelt name would find no runs and count in its family as p = 1, silently
+    from roska.metrics import method_label
+    from roska.report.prereg import Preregistration
+
+    prereg = Preregistration.load(ROOT / "results/cpu2/preregistration.json")
+    labels = {(cfg.task.name, method_label(cfg.method)) for cfg, _ in _jobs()
+              if cfg.outside_design() is None}
+    for family in prereg.families:
+        for c in family.comparisons:
+            assert {(c.task, c.a), (c.task, c.b)} <= labels, c
+    assert prereg.endpoint == "held-out evaluation" and prereg.alpha == 0.05
+    assert [len(f.comparisons) for f in prereg.families] == [2, 8]

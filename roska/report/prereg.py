@@ -22,6 +22,14 @@ names the file and the key)::
        {"name": "secondary",
         "comparisons": [{"task": "ant", "a": "roska", "b": "roska_frozen", "scale": "cpu"}]}]}
 
+An optional top-level ``"sensitivity"`` lists pre-specified re-analyses, each a registered
+family's comparisons on a subset of the seeds (e.g. the seeds no pilot had run)::
+
+    "sensitivity": [{"name": "unseen seeds", "family": "primary", "seeds": [3, 4, 5, 6, 7]}]
+
+Each is printed after the families (its intervals and unadjusted p; no verdict: the verdicts
+are the families').
+
 ``endpoint`` is a heading of :data:`~roska.report.tables.SCORES` (``"MTS"`` or ``"held-out
 evaluation"``); ``a`` and ``b`` are the report's method names (``roska``, ``eureka``,
 ``roska_frozen``, ``roska_fixed(alpha=1)``: :attr:`~roska.report.runs.Run.method`);
@@ -86,6 +94,8 @@ _COMMIT = re.compile(r"[0-9a-fA-F]{4,64}")
 #: The keys of the file, of a family and of a comparison (``scale`` is optional).
 _TOP_KEYS = ("registered_at", "endpoint", "alpha", "families")
 _FAMILY_KEYS = ("name", "comparisons")
+_OPTIONAL_TOP_KEYS = ("sensitivity",)
+_SENSITIVITY_KEYS = ("name", "family", "seeds")
 _COMPARISON_KEYS = ("task", "a", "b")
 _OPTIONAL_COMPARISON_KEYS = ("scale",)
 #: The line between the pre-registered section and the rest of the report.
@@ -130,6 +140,21 @@ class Family:
 
 
 @dataclasses.dataclass(frozen=True)
+class Sensitivity:
+    """A pre-specified re-analysis: a family's comparisons on some of the seeds only.
+
+    Attributes:
+        name: its name (printed).
+        family: the registered family whose comparisons it re-tests.
+        seeds: the seeds kept (a pair counts when both its runs have one of them).
+    """
+
+    name: str
+    family: str
+    seeds: tuple[int, ...]
+
+
+@dataclasses.dataclass(frozen=True)
 class Preregistration:
     """``preregistration.json``, read and checked.
 
@@ -139,6 +164,7 @@ class Preregistration:
         endpoint: the score compared (a heading of :data:`~roska.report.tables.SCORES`).
         alpha: the family-wise error rate of every family, in (0, 1).
         families: the families, in the registered order (at least one).
+        sensitivity: the pre-specified re-analyses on subsets of the seeds (may be empty).
     """
 
     path: Path
@@ -146,6 +172,7 @@ class Preregistration:
     endpoint: str
     alpha: float
     families: tuple[Family, ...]
+    sensitivity: tuple[Sensitivity, ...] = ()
 
     @property
     def score(self) -> Score:
@@ -213,7 +240,7 @@ def _text(value: Any, where: str, key: str, empty: bool = False) -> str:
 
 def _parse(data: Any, where: str) -> dict[str, Any]:
     """The fields of a :class:`Preregistration` (but its path) from the decoded JSON."""
-    top = _obj(data, where, "", _TOP_KEYS)
+    top = _obj(data, where, "", _TOP_KEYS, _OPTIONAL_TOP_KEYS)
     registered = _text(top["registered_at"], where, "registered_at", empty=True)
     if registered and not _COMMIT.fullmatch(registered):
         raise _fail(where, "registered_at",
@@ -258,7 +285,29 @@ def _parse(data: Any, where: str) -> dict[str, Any]:
             parsed.append(comp)
         families.append(Family(name, tuple(parsed)))
     return {"registered_at": registered, "endpoint": endpoint, "alpha": float(alpha),
-            "families": tuple(families)}
+            "families": tuple(families),
+            "sensitivity": _parse_sensitivity(top.get("sensitivity", []), where,
+                                              [f.name for f in families])}
+
+
+def _parse_sensitivity(raw: Any, where: str, families: Sequence[str]) -> tuple[Sensitivity, ...]:
+    if not isinstance(raw, list):
+        raise _fail(where, "sensitivity", f"expected a list, got {_kind(raw)}")
+    out: list[Sensitivity] = []
+    for i, entry in enumerate(raw):
+        key = f"sensitivity[{i}]"
+        e = _obj(entry, where, key, _SENSITIVITY_KEYS)
+        name = _text(e["name"], where, f"{key}.name")
+        family = _text(e["family"], where, f"{key}.family")
+        if family not in families:
+            raise _fail(where, f"{key}.family", f"no registered family {family!r} (families: "
+                        + ", ".join(repr(f) for f in families) + ")")
+        seeds = e["seeds"]
+        if (not isinstance(seeds, list) or not seeds
+                or not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds)):
+            raise _fail(where, f"{key}.seeds", "expected a non-empty list of seeds (integers)")
+        out.append(Sensitivity(name, family, tuple(sorted(set(seeds)))))
+    return tuple(out)
 
 
 def find_preregistration(roots: Sequence[str | Path]) -> Preregistration | None:
@@ -598,7 +647,46 @@ def prereg_section(prereg: Preregistration, runs: Sequence[Run], groups: Groups,
                            f"mean difference ± 95% CI ({prereg.endpoint})", "p", "p (Holm)",
                            "verdict"], rows)
         lines.append("")
+    for sens in prereg.sensitivity:
+        lines += sensitivity_lines(prereg, sens, runs, groups, sub)
     lines += [f"{sub} Provenance", ""]
     lines += _provenance_lines(prereg, list(covered.values()))
     return lines + [EXPLORATORY, ""]
 
+
+
+def sensitivity_lines(prereg: Preregistration, sens: Sensitivity, runs: Sequence[Run],
+                      groups: Groups, level: str = "####") -> list[str]:
+    """The table of one pre-specified re-analysis: its family's comparisons, seeds kept only.
+
+    Args:
+        prereg: the pre-registration (endpoint).
+        sens: the re-analysis.
+        runs: every run of the report.
+        groups: ``runs`` by ``(task, method, scale)``.
+        level: the markdown heading of its title.
+
+    Returns:
+        The lines: the title, what it is, and a row per comparison (n pairs, mean difference
+        ± 95 % CI, unadjusted p); no verdicts.
+    """
+    family = next(f for f in prereg.families if f.name == sens.family)
+    keep = set(sens.seeds)
+    rows = []
+    for c in family.comparisons:
+        scale, _ = _scale(c, runs)
+        a = [r for r in groups.get((c.task, c.a, scale), []) if r.seed in keep] if scale else []
+        b = [r for r in groups.get((c.task, c.b, scale), []) if r.seed in keep] if scale else []
+        test = paired_test(by_seed(a), by_seed(b), prereg.score)
+        rows.append([c.task, scale or DASH, f"{c.a} − {c.b}", test.n,
+                     fmt_diff(*test.ci, show_n=False), fmt_p(test.p)])
+    seeds = ", ".join(str(x) for x in sens.seeds)
+    return [
+        f"{level} Sensitivity: {sens.name}", "",
+        f"Family {sens.family}'s comparisons on seeds {seeds} only (pre-specified); the "
+        "p-values are not adjusted and carry no verdict: the verdicts are the family's above.",
+        "",
+        *md_table(["task", "scale", "comparison (A − B)", "n pairs",
+                   f"mean difference ± 95% CI ({prereg.endpoint})", "p"], rows),
+        "",
+    ]
