@@ -931,3 +931,33 @@ def test_replacements_count_the_margin_in_the_winners_standard_errors():
         r.jobs.clear()
     assert replacement_table(runs, "cpu")[1] == [
         ["ant", "roska", "2", "3", "2", "—", "—", "—", "—"]]
+
+
+def test_probes_are_tabulated_against_roska_on_the_seeds_both_ran():
+    from roska.report.runs import Run
+    from roska.report.tables import probe_table
+
+    def run(method, seed, history, winner0, alphas):
+        cands = [CandidateRecord(1, i, f"c{i}", "ok", search=SearchRecord(a, 1.0, 20, 0))
+                 for i, a in enumerate(alphas)]
+        rounds = [BatchRecord(0, 0, [], "new best", winner0, history[0], None),
+                  BatchRecord(1, 0, cands, "new best", "c0", history[1], history[0])]
+        s = Summary(task="ant", method=method, scale="cpu", seed=seed,
+                    best_history=[BestEntry(b, v, None, "") for b, v in enumerate(history)])
+        return Run(Path(f"/{method}{seed}"), s, rounds=rounds)
+
+    runs = [run("roska", 0, [1.0, 1.2], "r_k1", [0.95, 1.0]),
+            run("roska", 1, [2.0, 2.2], "r_k0", [0.98]),
+            run("roska_bo4x", 0, [1.0, 1.5], "r_k1", [0.5, 0.9]),
+            run("roska_bo4x", 1, [1.8, 2.5], "r_k2", [0.3]),
+            run("roska_bo4x", 2, [9.0, 9.0], "r_k2", [0.5])]  # no ROSKA twin: left out
+    headers, rows = probe_table(runs, "cpu", ["roska_tinit_eureka", "roska_bo4x"])
+    assert headers[3:5] == ["V after batch 0 (probe / roska)", "V after batch 1 (probe / roska)"]
+    # V after batch 0: (1.0 + 1.8) / 2 = 1.40 against (1.0 + 2.0) / 2 = 1.50; after batch 1:
+    # (1.5 + 2.5) / 2 = 2.00 against (1.2 + 2.2) / 2 = 1.70. Alphas: 0.3, 0.5, 0.9 (median 0.5,
+    # 1 of 3 in 0.34-0.8) against 0.95, 0.98, 1.0 (none); batch 0 picked ROSKA's reward in
+    # seed 0, not in seed 1
+    assert rows == [["ant", "roska_bo4x", "0, 1", "1.40 / 1.50", "2.00 / 1.70",
+                     "0.50 (0.30–0.90; 33% in 0.34–0.8)", "0.98 (0.95–1.00; 0% in 0.34–0.8)",
+                     "1 of 2"]]
+    assert probe_table(runs[:2], "cpu", ["roska_bo4x"])[1] == []

@@ -23,7 +23,13 @@ from roska.report.plots import (
     plot_learning_curves,
 )
 from roska.report.prereg import find_preregistration, prereg_section
-from roska.report.readme import alpha_lines, link_prefix, replacement_lines, results_section
+from roska.report.readme import (
+    alpha_lines,
+    link_prefix,
+    probe_lines,
+    replacement_lines,
+    results_section,
+)
 from roska.report.runs import (
     Curve,
     Run,
@@ -459,6 +465,7 @@ def section_alpha(runs: Sequence[Run], out: Path) -> list[str]:
     for scale in scales(runs):
         lines += alpha_lines(runs, scale, "###")
         lines += replacement_lines(runs, scale, "###")
+        lines += probe_lines(runs, scale, "###")
     any_search = False
     for r in runs:
         if not r.coevolution:

@@ -47,6 +47,7 @@ from roska.report.tables import (
     mean_ci,
     mean_std,
     paired_test,
+    probe_table,
     replacement_table,
 )
 
@@ -265,6 +266,35 @@ def replacement_lines(runs: Sequence[Run], scale: str, level: str = "####") -> l
     ]
 
 
+def probe_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
+    """The table of the probes against ROSKA (:func:`~roska.report.tables.probe_table`).
+
+    Args:
+        runs: the runs.
+        scale: the scale tabulated.
+        level: the markdown heading level of its title (``###`` adds the scale to it).
+
+    Returns:
+        The lines (none when no probe row of :data:`PROBES` has seeds ROSKA also ran).
+    """
+    headers, rows = probe_table(runs, scale, PROBES)
+    if not rows:
+        return []
+    return [
+        f"{level} Probes against ROSKA" + (f", scale={scale}" if level == "###" else ""),
+        "",
+        "Each probe changes one budget of ROSKA's row (`roska_tinit_eureka`: batch 0 trained "
+        "for T_eureka; `roska_bo4x`: every alpha evaluation 4x T_BO), compared on the seeds "
+        "both ran: V after each batch (mean over those seeds), the alphas every evolved "
+        "candidate chose (median, range, share in the official runs' 0.34–0.8), and how "
+        "often batch 0 picked ROSKA's reward. Their held-out differences are in the paired "
+        "table.",
+        "",
+        *md_table(headers, rows),
+        "",
+    ]
+
+
 def alpha_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
     """The table of the alphas chosen per batch (:func:`~roska.report.tables.alpha_table`).
 
@@ -419,6 +449,7 @@ def results_section(runs: Sequence[Run], groups: Groups, links: str = "") -> lis
         lines += _table2(groups, sub, scale)
         lines += alpha_lines(sub, scale)
         lines += replacement_lines(sub, scale)
+        lines += probe_lines(sub, scale)
         lines += _table3(groups, sub, scale)
         lines += _hns(runs, groups, scale)
         lines += _cost(sub)

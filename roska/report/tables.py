@@ -632,3 +632,71 @@ def replacement_table(runs: Sequence[Run], scale: str) -> tuple[list[str], list[
                "margin / se: median (range)", "margin < 1 se", "margin < 2 se",
                "kept epoch of the winner: median (range)"]
     return headers, rows
+
+
+#: The range of the fusion ratios the official ROSKA runs chose (0.34-0.8), the band the
+#: probes' alphas are counted in.
+OFFICIAL_ALPHAS = (0.34, 0.8)
+
+
+def probe_table(runs: Sequence[Run], scale: str, probes: Sequence[str],
+                reference: str = "roska") -> tuple[list[str], list[list[str]]]:
+    """What each probe row changed against ``reference``, on the seeds both ran.
+
+    Per task and probe present with ``reference`` runs of the same seeds: V after each batch
+    (``summary.best_history``; mean over the paired seeds, probe / reference), the chosen
+    alphas of every evolved candidate (``search.best_alpha``: median and range, and the share
+    in :data:`OFFICIAL_ALPHAS`), and in how many seeds batch 0's winner is the reference's
+    (the same designer gives both the same batch-0 rewards under a seed).
+
+    Args:
+        runs: the runs.
+        scale: the scale tabulated.
+        probes: the probe rows (report names).
+        reference: the row they are compared with.
+
+    Returns:
+        ``(headers, rows)``; no rows when no probe has paired seeds.
+    """
+    by_key = {(r.task, r.method, r.seed): r for r in by_seed(x for x in runs if x.scale == scale)}
+    lo, hi = OFFICIAL_ALPHAS
+
+    def alphas(rs: Sequence[Run]) -> list[float]:
+        return [c.search.best_alpha for r in rs for b in r.rounds if b.batch > 0
+                for c in b.candidates if c.search is not None and finite(c.search.best_alpha)]
+
+    def v_after(rs: Sequence[Run], batch: int) -> float:
+        vals = [e.score for r in rs for e in r.summary.best_history
+                if e.batch == batch and finite(e.score)]
+        return sum(vals) / len(vals) if len(vals) == len(rs) else math.nan
+
+    def alpha_cell(values: Sequence[float]) -> str:
+        if not values:
+            return DASH
+        v = sorted(values)
+        share = sum(lo <= a <= hi for a in v) / len(v)
+        return f"{statistics.median(v):.2f} ({v[0]:.2f}–{v[-1]:.2f}; {share:.0%} in {lo}–{hi})"
+
+    rows, batches = [], 0
+    found = []
+    for task in order_tasks({t for t, _, _ in by_key}):
+        for probe in probes:
+            seeds = sorted(s for t, m, s in by_key if (t, m) == (task, probe)
+                           and (task, reference, s) in by_key)
+            if seeds:
+                p = [by_key[task, probe, s] for s in seeds]
+                q = [by_key[task, reference, s] for s in seeds]
+                found.append((task, probe, seeds, p, q))
+                batches = max(batches, *(len(r.summary.best_history) for r in p + q))
+    for task, probe, seeds, p, q in found:
+        same = sum(bool(a.rounds) and bool(b.rounds) and a.rounds[0].winner == b.rounds[0].winner
+                   for a, b in zip(p, q, strict=True))
+        rows.append([task, probe, ", ".join(map(str, seeds)),
+                     *(f"{fmt_num(v_after(p, b), 2)} / {fmt_num(v_after(q, b), 2)}"
+                       for b in range(batches)),
+                     alpha_cell(alphas(p)), alpha_cell(alphas(q)), f"{same} of {len(seeds)}"])
+    headers = ["task", "probe", "seeds", *(f"V after batch {b} (probe / {reference})"
+                                           for b in range(batches)),
+               "alphas chosen, probe", f"alphas chosen, {reference}",
+               f"batch-0 winner as {reference}'s"]
+    return headers, rows
