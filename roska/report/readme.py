@@ -238,6 +238,16 @@ def _hns(runs: Sequence[Run], groups: Groups, scale: str) -> list[str]:
     ]
 
 
+def _titled_table(title: str, scale: str, level: str, text: str, headers: Sequence[str],
+                  rows: Sequence[Sequence[str]]) -> list[str]:
+    """A heading (with the scale where ``level`` is ``###``), a paragraph and a table; no lines
+    without rows."""
+    if not rows:
+        return []
+    return [f"{level} {title}" + (f", scale={scale}" if level == "###" else ""), "", text, "",
+            *md_table(headers, rows), ""]
+
+
 def replacement_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
     """The table of theta_best's replacements (:func:`~roska.report.tables.replacement_table`).
 
@@ -250,20 +260,13 @@ def replacement_lines(runs: Sequence[Run], scale: str, level: str = "####") -> l
         The lines (none when no row of this scale compares its later batches with V).
     """
     headers, rows = replacement_table(runs, scale)
-    if not rows:
-        return []
-    return [
-        f"{level} Replacements of theta_best" + (f", scale={scale}" if level == "###" else ""),
-        "",
+    return _titled_table(
+        "Replacements of theta_best", scale, level,
         "Batches after the first whose winner beat V (the best fitness before it), over every "
         "seed; the margin is (winner's fitness − V) in the winner's standard error (below 1 or "
         "2: within what one fitness's noise makes); the kept epoch is where, in the winner's "
         "job (its chosen trial's epochs, then its training after it), the state its fitness "
-        "scored lies.",
-        "",
-        *md_table(headers, rows),
-        "",
-    ]
+        "scored lies.", headers, rows)
 
 
 def probe_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
@@ -278,21 +281,14 @@ def probe_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[st
         The lines (none when no probe row of :data:`PROBES` has seeds ROSKA also ran).
     """
     headers, rows = probe_table(runs, scale, PROBES)
-    if not rows:
-        return []
-    return [
-        f"{level} Probes against ROSKA" + (f", scale={scale}" if level == "###" else ""),
-        "",
+    return _titled_table(
+        "Probes against ROSKA", scale, level,
         "Each probe changes one budget of ROSKA's row (`roska_tinit_eureka`: batch 0 trained "
         "for T_eureka; `roska_bo4x`: every alpha evaluation 4x T_BO), compared on the seeds "
         "both ran: V after each batch (mean over those seeds), the alphas every evolved "
         "candidate chose (median, range, share in the official runs' 0.34–0.8), and how "
         "often batch 0 picked ROSKA's reward. Their held-out differences are in the paired "
-        "table.",
-        "",
-        *md_table(headers, rows),
-        "",
-    ]
+        "table.", headers, rows)
 
 
 def alpha_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[str]:
@@ -307,19 +303,12 @@ def alpha_lines(runs: Sequence[Run], scale: str, level: str = "####") -> list[st
         The lines (none when no row of this scale searched a fusion ratio).
     """
     headers, rows, fixed = alpha_table(runs, scale)
-    if not rows:
-        return []
-    lines = [
-        f"{level} Alphas chosen per batch" + (f", scale={scale}" if level == "###" else ""),
-        "",
+    lines = _titled_table(
+        "Alphas chosen per batch", scale, level,
         "The batch winner's chosen fusion ratio (its candidate's `search.best_alpha`), mean over "
         "seeds, and in parentheses the range of the chosen alphas of every candidate of that "
-        "batch in every seed (batch 0 trains from scratch).",
-        "",
-        *md_table(headers, rows),
-        "",
-    ]
-    if fixed:
+        "batch in every seed (batch 0 trains from scratch).", headers, rows)
+    if lines and fixed:
         lines += ["One alpha per candidate, not tabulated: " + ", ".join(fixed) + ".", ""]
     return lines
 
