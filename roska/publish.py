@@ -1,10 +1,9 @@
 """A finished run's small records, copied out of its run directory (``results_dir``).
 
 A study commits what a reader needs to check and re-tabulate a run without its checkpoints
-or logs: :data:`RECORDS` (config, summary, the batch records with their candidates, the best
-reward and its evaluation; ``candidates.json`` repeats ``rounds.json``'s candidates and stays
-behind), every reward's code, check and the designer's raw replies, and each training
-job's ``result.json`` with the per-epoch records cut to :data:`EPOCH_KEYS` (the learning
+or logs: the run layout's :meth:`~roska.rundir.RunLayout.record_files` (config, summary, the
+batch records with their candidates, the best reward and its evaluation, every reward's code,
+check and the designer's raw replies), and each training job's ``result.json`` with the per-epoch records cut to :data:`EPOCH_KEYS` (the learning
 curve), one record per line (the losses, per-term means and frame counts stay in the run
 directory: frames are ``epoch x frames_per_epoch``). Checkpoints
 (``*.pt``), TorchScript files, logs and prompts are left out: they are large and re-made by
@@ -25,20 +24,8 @@ from pathlib import Path
 
 from roska.config import Config
 from roska.records import CorruptRecord, RecordError, Summary, read_json, strict
-from roska.rundir import IGNORED_KEYS, RunDirError, config_diff, load_saved_config
+from roska.rundir import IGNORED_KEYS, RunDirError, RunLayout, config_diff, load_saved_config
 
-#: files of the run directory copied as they are (those present)
-RECORDS = (
-    "config.yaml",
-    "summary.json",
-    "rounds.json",
-    "best/best.json",
-    "best/eval.json",
-    "best/reward.py",
-    ".hydra/overrides.yaml",
-)
-#: files under ``rounds/`` copied as they are: reward code, its checks, the designer's replies
-ROUND_PATTERNS = ("*.py", "*.check.json", "replies.json", "gave_up.json")
 #: the keys each per-epoch record of a job's ``result.json`` keeps
 EPOCH_KEYS = ("epoch", "task_score", "reward", "wall_s", "unstable")
 
@@ -73,24 +60,21 @@ def publish(run_dir: str | os.PathLike[str], dest: str | os.PathLike[str]) -> Pa
         RecordError: ``run_dir`` holds no finished run.
     """
     run_dir, dest = Path(run_dir), Path(dest)
-    summary = run_dir / "summary.json"
+    layout = RunLayout(run_dir)
+    summary = layout.summary_file
     if not summary.exists() or Summary.load(summary).status != "finished":
         raise RecordError(f"{run_dir}: no finished run to publish (summary.json status)")
     dest.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", dir=dest.parent))
     try:
-        for name in RECORDS:
-            if (run_dir / name).is_file():
-                (tmp / name).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(run_dir / name, tmp / name)
-        rounds = run_dir / "rounds"
-        for pattern in ROUND_PATTERNS:
-            for f in sorted(rounds.rglob(pattern)) if rounds.is_dir() else []:
-                out = tmp / f.relative_to(run_dir)
-                out.parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(f, out)
-        for res in sorted((run_dir / "jobs").glob("*/result.json")):
-            _trimmed_result(res, tmp / res.relative_to(run_dir))
+        for f in layout.record_files():
+            out = tmp / f.relative_to(layout.root)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(f, out)
+        for job in layout.job_dirs():
+            res = layout.result_file(job)
+            if res.is_file():
+                _trimmed_result(res, tmp / res.relative_to(layout.root))
         os.chmod(tmp, 0o755)
         old = None
         if dest.exists():
@@ -134,4 +118,4 @@ def published_summary(dest: str | os.PathLike[str], cfg: Config) -> Summary | No
     return summary if summary.status == "finished" else None
 
 
-__all__ = ["EPOCH_KEYS", "RECORDS", "ROUND_PATTERNS", "publish", "published_summary"]
+__all__ = ["EPOCH_KEYS", "publish", "published_summary"]

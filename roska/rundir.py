@@ -341,6 +341,7 @@ class RunLayout:
         self.root = Path(root).resolve()
         self.config_file = self.root / "config.yaml"
         self.hydra_config_file = self.root / ".hydra" / "config.yaml"
+        self.hydra_overrides_file = self.root / ".hydra" / "overrides.yaml"
         self.summary_file = self.root / "summary.json"
         self.rounds_file = self.root / "rounds.json"
         self.candidates_file = self.root / "candidates.json"
@@ -393,6 +394,24 @@ class RunLayout:
     @staticmethod
     def result_file(job_dir: Path) -> Path:
         return job_dir / "result.json"
+
+    def record_files(self) -> list[Path]:
+        """The small records a study commits of a finished run, those present (no checkpoint,
+        log or prompt): the config and command-line overrides, the summary, the batch records,
+        the best reward with its record and evaluation, and under ``rounds/`` every reward's
+        code and check, the designer's replies and the batches given up on.
+        ``candidates.json`` repeats ``rounds.json`` and stays out; the jobs' results are
+        :meth:`result_file` of each of :meth:`job_dirs`."""
+        fixed = [self.config_file, self.hydra_overrides_file, self.summary_file,
+                 self.rounds_file, self.best_record, self.eval_file, self.best_reward]
+        rounds = self.root / "rounds"
+        asked: list[Path] = []
+        if rounds.is_dir():
+            for batch in sorted(rounds.glob("b*")):
+                asked += [f for f in sorted(batch.rglob("*"))
+                          if f.name in ("replies.json", "gave_up.json")
+                          or f.name.endswith((".py", ".check.json"))]
+        return [f for f in fixed if f.is_file()] + [f for f in asked if f.is_file()]
 
     @staticmethod
     def checkpoint_file(job_dir: Path) -> Path:

@@ -361,3 +361,23 @@ def test_the_command_refuses_a_locked_or_damaged_run_with_one_message(tmp_path):
     assert p.returncode == 1 and "Traceback" not in p.stderr
     assert f"{replies}: unreadable" in p.stderr and "delete" in p.stderr
     assert not list(tmp_path.glob("outputs/*/*/*/config.yaml"))
+
+
+def test_the_layout_names_the_small_records_of_a_run_and_nothing_large(tmp_path):
+    from roska.rundir import RunLayout
+
+    layout = RunLayout(tmp_path)
+    rf = layout.reward_files(1, 0, 2)
+    small = [layout.config_file, layout.hydra_overrides_file, layout.summary_file,
+             layout.rounds_file, layout.best_record, layout.eval_file, layout.best_reward,
+             layout.replies_file(1, 0), rf.code, rf.check, layout.gave_up_file(3)]
+    large = [layout.candidates_file, layout.request_file(1, 0), rf.error, layout.best_policy,
+             layout.best_actor, layout.checkpoint_file(layout.job_dir("b01_x")),
+             layout.result_file(layout.job_dir("b01_x")), layout.hydra_config_file]
+    for f in small + large:
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text("x")
+    got = layout.record_files()
+    assert sorted(got) == sorted(small)
+    assert len(got) == len(set(got))
+    assert RunLayout(tmp_path / "empty").record_files() == []
