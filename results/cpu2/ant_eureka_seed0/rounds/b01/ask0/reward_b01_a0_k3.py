@@ -1,0 +1,54 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 1, "sample": 3, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 0.8583, "temperature": null}, {"name": "heading", "transform": "exp", "weight": 1.0, "temperature": 0.2729}, {"name": "height", "transform": "tanh", "weight": 0.08431, "temperature": 2.0}, {"name": "energy", "transform": "linear", "weight": 0.08356, "temperature": null}, {"name": "spin", "transform": "linear", "weight": 0.02123, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    heading_proj: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.8583
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 1.0
+    heading_temperature = 0.2729
+    heading = heading_weight * torch.exp(-(1.0 - heading_raw) / heading_temperature)
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.08431
+    height_temperature = 2.0
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.08356
+    energy = -energy_weight * energy_raw
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.02123
+    spin = -spin_weight * spin_raw
+
+    total = progress
+    total = total + heading
+    total = total + height
+    total = total + energy
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+        "height": height,
+        "energy": energy,
+        "spin": spin,
+    }
+    return total, terms
