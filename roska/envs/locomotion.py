@@ -471,7 +471,13 @@ def _wrap(x: torch.Tensor) -> np.ndarray:
 
 
 def _state(task: LocomotionTask, state: Mapping[str, Any] | None) -> Mapping[str, Any]:
-    return task.reward_state if state is None else state
+    """``state`` (default: the task's), each tensor readable by numpy: the human reward is
+    computed in numpy, so a tensor that requires grad or lives on another device is read as a
+    detached CPU copy (the reward carries no gradient)."""
+    if state is None:
+        return task.reward_state
+    return {k: v.detach().cpu() if isinstance(v, torch.Tensor)
+            and (v.requires_grad or not v.is_cpu) else v for k, v in state.items()}
 
 
 def _heading_up(

@@ -190,6 +190,17 @@ def test_ant_human_reward_by_hand():
     assert total[1].item() == pytest.approx(-2.0)
 
 
+def test_ant_human_reward_reads_a_state_that_requires_grad():
+    # the locomotion rewards compute in numpy: inputs that track gradients are read detached
+    t = make_task("ant", num_envs=2)
+    plain = t.human_reward(_ant_state())
+    state = {k: v.clone().requires_grad_(v.is_floating_point()) for k, v in _ant_state().items()}
+    total, terms = t.human_reward(state)
+    assert torch.equal(total, plain[0]) and not total.requires_grad
+    assert all(torch.equal(terms[k], plain[1][k]) for k in plain[1])
+    assert state["actions"].requires_grad  # the caller's tensors are left as they were
+
+
 def test_humanoid_human_reward_by_hand():
     t = make_task("humanoid", num_envs=1)
     d = 21
