@@ -1,0 +1,51 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 2, "sample": 4, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 2.565, "temperature": null}, {"name": "alive", "transform": "linear", "weight": 0.2043, "temperature": null}, {"name": "energy", "transform": "linear", "weight": 0.1605, "temperature": null}, {"name": "action_cost", "transform": "linear", "weight": 0.01801, "temperature": null}, {"name": "spin", "transform": "linear", "weight": 0.03755, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 2.565
+    progress = progress_weight * progress_raw
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 0.2043
+    alive = alive_weight * alive_raw
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.1605
+    energy = -energy_weight * energy_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.01801
+    action_cost = -action_cost_weight * action_cost_raw
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.03755
+    spin = -spin_weight * spin_raw
+
+    total = progress
+    total = total + alive
+    total = total + energy
+    total = total + action_cost
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "alive": alive,
+        "energy": energy,
+        "action_cost": action_cost,
+        "spin": spin,
+    }
+    return total, terms
