@@ -8,10 +8,14 @@ merge, one TensorDict per step stacked at the end), which cost more than the phy
 of 32 copies: each step calls the env's parts directly,
 
     actor.sample(observation) -> TaskEnv.step_entries(action) -> step_count + 1
-      -> RewardTransform.reward_of(task_score, step_score) -> RunningObsNorm.observe(obs)
+      -> RewardTransform.step_inputs() (copies of the reward's inputs)
+      -> RunningObsNorm.observe(obs)
 
-keeps the step's tensors in per-key lists and stacks each key once per epoch. The transforms
-stay the env's: their state (the reward, the statistics) is the one the torchrl face uses.
+keeps the step's tensors in per-key lists and stacks each key once per epoch; then the reward
+of all the epoch's steps in one call, ``RewardTransform.rewards_of`` over ``N x T`` rows (no
+step depends on a reward: the reward is the only thing not needed before the next step). The
+transforms stay the env's: their state (the reward, the statistics) is the one the torchrl
+face uses.
 """
 
 from __future__ import annotations
@@ -34,6 +38,8 @@ NEXT_KEYS = (
 )  # fmt: skip
 #: The entries carried from one step to the next (the next step's root entries, bar the action).
 CARRIED = tuple(k for k in NEXT_KEYS if k != "reward")
+#: The ``next`` entries known after the step itself (the reward's come at the epoch's end).
+STEPPED = tuple(k for k in NEXT_KEYS if k not in ("reward", "reward_terms"))
 TRAJ_IDS = ("collector", "traj_ids")
 
 
@@ -88,11 +94,11 @@ class RolloutCollector:
     def _reset_entries(self, mask: Tensor | None) -> dict[str, Tensor]:
         out = self._base.reset_entries(mask)
         out["observation"] = self._observe(out["observation"], reset=True)
-        out["reward_terms"] = torch.zeros(self.num_envs, len(self._reward.term_names))
         return out
 
     def _reset_all(self) -> dict[str, Tensor]:
         carrier = self._reset_entries(None)
+        carrier["reward_terms"] = torch.zeros(self.num_envs, len(self._reward.term_names))
         carrier["step_count"] = torch.zeros(self.num_envs, 1, dtype=torch.int64)
         carrier["traj_ids"] = self._new_traj_ids(self.num_envs)
         return carrier
@@ -102,20 +108,22 @@ class RolloutCollector:
         self._next_traj += n
         return ids
 
-    def _step(self, carrier: dict[str, Tensor]) -> tuple[Tensor, Tensor, dict[str, Tensor]]:
-        """One step from ``carrier``: ``(action [N, A], log_prob [N], next entries)``."""
+    def _step(
+        self, carrier: dict[str, Tensor]
+    ) -> tuple[Tensor, Tensor, dict[str, Tensor], dict[str, Tensor]]:
+        """One step from ``carrier``: ``(action [N, A], log_prob [N], next entries but the
+        reward's, the reward's inputs)``."""
         action, log_prob = self.actor.sample(carrier["observation"])
         nxt = self._base.step_entries(action)
         nxt["step_count"] = carrier["step_count"] + 1
-        nxt["reward"], nxt["reward_terms"] = self._reward.reward_of(
-            nxt["task_score"], nxt["step_score"]
-        )
+        inputs = self._reward.step_inputs()
         nxt["observation"] = self._observe(nxt["observation"], reset=False)
-        return action, log_prob, nxt
+        return action, log_prob, nxt, inputs
 
     def _carry(self, nxt: dict[str, Tensor], traj_ids: Tensor) -> dict[str, Tensor]:
-        """The carrier of the next step: ``nxt``'s entries, with finished copies reset."""
-        carrier = {k: nxt[k] for k in CARRIED}
+        """The carrier of the next step: ``nxt``'s entries, with finished copies reset (the
+        reward's terms are carried at the epoch's end)."""
+        carrier = {k: nxt[k] for k in STEPPED}
         done = nxt["done"].reshape(-1)
         if not bool(done.any()):
             carrier["traj_ids"] = traj_ids
@@ -137,37 +145,52 @@ class RolloutCollector:
         lazily).
 
         Raises:
-            RewardFailure: the reward failed on a step (see
-                :meth:`~roska.rl.transforms.RewardTransform.reward_of`); the copies have moved
-                on by the steps before it.
+            RewardFailure: the reward failed (see
+                :meth:`~roska.rl.transforms.RewardTransform.rewards_of`); the copies have moved
+                on by the epoch's steps.
         """
-        root: dict[str, list[Tensor]] = {k: [] for k in (*CARRIED, "action", LOG_PROB_KEY)}
+        root: dict[str, list[Tensor]] = {k: [] for k in (*STEPPED, "action", LOG_PROB_KEY)}
         ids: list[Tensor] = []
-        nexts: dict[str, list[Tensor]] = {k: [] for k in NEXT_KEYS}
+        nexts: dict[str, list[Tensor]] = {k: [] for k in STEPPED}
+        inputs: list[dict[str, Tensor]] = []
         carrier = self._carrier
-        terms = len(self._reward.term_names)
-        if carrier["reward_terms"].shape[-1] != terms:
+        carried_terms = carrier["reward_terms"]
+        if carried_terms.shape[-1] != len(self._reward.term_names):
             # the reward was swapped for one with other terms: the carried step's are a reset's
-            carrier["reward_terms"] = torch.zeros(self.num_envs, terms)
+            carried_terms = torch.zeros(self.num_envs, len(self._reward.term_names))
         for _ in range(self.horizon):
-            action, log_prob, nxt = self._step(carrier)
-            for k in CARRIED:
+            action, log_prob, nxt, step_inputs = self._step(carrier)
+            for k in STEPPED:
                 root[k].append(carrier[k])
             root["action"].append(action)
             root[LOG_PROB_KEY].append(log_prob)
             ids.append(carrier["traj_ids"])
-            for k in NEXT_KEYS:
+            for k in STEPPED:
                 nexts[k].append(nxt[k])
+            inputs.append(step_inputs)
             carrier = self._carry(nxt, carrier["traj_ids"])
             carrier["action"], carrier[LOG_PROB_KEY] = action, log_prob
+            carrier["reward_terms"] = carried_terms  # until the epoch's rewards are known
             self._carrier = carrier
         bs = torch.Size([self.num_envs, self.horizon])
-        data = {k: torch.stack(v, dim=1) for k, v in root.items()}
+        nxt_data = {k: torch.stack(v, dim=1) for k, v in nexts.items()}
+        reward, terms = self._reward.rewards_of(
+            inputs, nxt_data["task_score"], nxt_data["step_score"]
+        )
+        nxt_data["reward"], nxt_data["reward_terms"] = reward, terms
+        done = nxt_data["done"]
+        # a step's root terms are the step before's, a reset's (zeros) after a finished episode
+        stacked = {k: torch.stack(v, dim=1) for k, v in root.items()}
+        stacked["reward_terms"] = torch.cat(
+            [carried_terms.unsqueeze(1), torch.where(done[:, :-1], 0.0, terms[:, :-1])], dim=1
+        )
+        data = {k: stacked[k] for k in (*CARRIED, "action", LOG_PROB_KEY)}
+        self._carrier["reward_terms"] = torch.where(done[:, -1], 0.0, terms[:, -1])
         data["collector"] = TensorDict._new_unsafe(
             {"traj_ids": torch.stack(ids, dim=1)}, batch_size=bs
         )
         data["next"] = TensorDict._new_unsafe(
-            {k: torch.stack(v, dim=1) for k, v in nexts.items()}, batch_size=bs
+            {k: nxt_data[k] for k in NEXT_KEYS}, batch_size=bs
         )
         return TensorDict._new_unsafe(data, batch_size=bs)
 

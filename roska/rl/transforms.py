@@ -3,8 +3,9 @@ the running normalisers of rewards and values."""
 
 from __future__ import annotations
 
+import logging
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any, Protocol
 
 import torch
@@ -15,6 +16,8 @@ from torchrl.modules import ValueNorm
 
 from roska.envs.base import BatchedTask
 from roska.torch_state import RewardStateGuard
+
+log = logging.getLogger(__name__)
 
 
 class RewardFunction(Protocol):
@@ -71,6 +74,13 @@ class RewardTransform(Transform):
     :data:`SLOW_STEPS` steps in a row raises :class:`RewardTooSlowError`: one slow step may be
     the machine's hiccup, a run of them is the reward (a loop that grows with the episode...).
 
+    Two ways to compute it: :meth:`reward_of` after each step (the torchrl face: ``env.step``,
+    ``env.rollout``), and :meth:`rewards_of`, one call over an epoch's steps, ``N x T`` rows,
+    which the collector uses (a reward's cost is mostly per call, not per copy). The two agree
+    for a reward whose value for a copy depends on that copy's inputs alone; the first epoch of
+    every reward checks that on two of its steps, and a reward that couples the copies (a mean
+    over the batch...) is computed step by step from then on (see :meth:`rewards_of`).
+
     Args:
         reward: the initial reward function.
         task: the task whose reward-input state the reward reads.
@@ -84,8 +94,10 @@ class RewardTransform(Transform):
         self._num_envs = task.num_envs
         self._task = task
         self.reward = reward
-        self._fields = self._fields_of(reward)
+        self._set_fields(reward)
         self.term_names = self._probe_terms(reward)
+        #: whether the current reward's rows are independent (None: not checked yet)
+        self._rowwise: bool | None = None
 
     def _fields_of(self, reward: RewardFunction) -> tuple[str, ...]:
         """The reward-input fields ``reward`` is given: the ones it declares it reads
@@ -93,6 +105,15 @@ class RewardTransform(Transform):
         spec = tuple(self._task.reward_state_spec)
         names = getattr(reward, "arg_names", None)
         return spec if names is None else tuple(k for k in spec if k in set(names))
+
+    def _set_fields(self, reward: RewardFunction) -> None:
+        """The fields ``reward`` gets, and which of them are batched tensors (copied per step
+        for :meth:`rewards_of`) and which constants."""
+        self._fields = self._fields_of(reward)
+        spec = self._task.reward_state_spec
+        batched = {k for k in self._fields if spec[k].kind == "tensor" and spec[k].batched}
+        self._per_step = tuple(k for k in self._fields if k in batched)
+        self._constants = tuple(k for k in self._fields if k not in batched)
 
     def _probe_terms(self, reward: RewardFunction) -> list[str]:
         state = self.inputs(self._fields_of(reward))
@@ -124,7 +145,8 @@ class RewardTransform(Transform):
         """Swap in ``reward`` (takes effect at the next env step)."""
         names = self._probe_terms(reward)
         self.reward = reward
-        self._fields = self._fields_of(reward)
+        self._set_fields(reward)
+        self._rowwise = None
         if names != self.term_names:
             self.term_names = names
             if self.parent is not None:
@@ -155,6 +177,12 @@ class RewardTransform(Transform):
         state["step_score"] = step_score.reshape(self._num_envs)
         return state
 
+    def step_inputs(self) -> dict[str, torch.Tensor]:
+        """Copies of the batched fields the current reward reads (each ``[N, ...]``), taken
+        right after a step: that step's share of :meth:`rewards_of`'s input."""
+        task = self._task
+        return {k: getattr(task, k).clone() for k in self._per_step}
+
     def reward_of(
         self, task_score: torch.Tensor, step_score: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor]:
@@ -171,8 +199,107 @@ class RewardTransform(Transform):
                 took too long (:class:`RewardTooSlowError`).
             NonFiniteRewardError: a value is NaN or inf as float32.
         """
-        state = self._state(task_score, step_score)
         t0 = time.perf_counter()
+        out = self._evaluate(self._state(task_score, step_score), self._num_envs)
+        if self.max_step_ms > 0:
+            self._check_time((time.perf_counter() - t0) * 1e3)
+        return out
+
+    def rewards_of(
+        self,
+        steps: Sequence[Mapping[str, torch.Tensor]],
+        task_score: torch.Tensor,
+        step_score: torch.Tensor,
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The rewards of an epoch's ``T`` steps in one call over ``N x T`` rows.
+
+        The batched fields of the steps are stacked copy-major (row ``i T + t`` is copy ``i``
+        after step ``t``), the constants copied once, and the reward called once; for a reward
+        whose value for a row depends on that row's inputs alone this is :meth:`reward_of` of
+        each step, at a fraction of the calls. The first epoch of each reward checks that: it
+        also calls the reward step by step on the first and the last step and compares
+        (``allclose``, rtol 1e-4, atol 1e-6). A reward that fails the check couples the copies
+        (a mean or maximum over the batch...): its epochs are computed step by step, with the
+        steps' own inputs (what :meth:`reward_of` gives it), and a warning says so once.
+
+        Args:
+            steps: the :meth:`step_inputs` of each step, in order (``T`` of them).
+            task_score, step_score: the steps' scores ``[N, T, 1]``.
+
+        Returns:
+            ``(reward [N, T, 1], reward_terms [N, T, K])``, float32.
+
+        Raises:
+            RewardFailure, NonFiniteRewardError: as :meth:`reward_of`. The time limit applies
+                to the call's time per step, counted as ``T`` steps.
+        """
+        n, t = self._num_envs, len(steps)
+        if self._rowwise is False:
+            return self._step_by_step(steps, task_score, step_score, {})
+        rows = n * t
+        state = self.inputs(self._constants)
+        for k in self._per_step:
+            x = torch.stack([s[k] for s in steps], dim=1)
+            state[k] = x.reshape(rows, *x.shape[2:])
+        state = {k: state[k] for k in self._fields}  # the order reward_of gives them in
+        state["task_score"] = task_score.reshape(rows)
+        state["step_score"] = step_score.reshape(rows)
+        t0 = time.perf_counter()
+        total, stacked = self._evaluate(state, rows)
+        if self.max_step_ms > 0:
+            self._check_time((time.perf_counter() - t0) * 1e3 / t, steps=t)
+        total, stacked = total.reshape(n, t, 1), stacked.reshape(n, t, -1)
+        if self._rowwise is None:
+            # the steps' own copies go to these calls (a reward may write into its inputs;
+            # each is used once)
+            probes = {i: self._evaluate(self._step_state(steps[i], task_score, step_score, i), n)
+                      for i in sorted({0, t - 1})}
+            self._rowwise = all(
+                torch.allclose(total[:, i], tot, rtol=1e-4, atol=1e-6)
+                and torch.allclose(stacked[:, i], terms, rtol=1e-4, atol=1e-6)
+                for i, (tot, terms) in probes.items()
+            )
+            if not self._rowwise:
+                log.warning(
+                    "reward %r couples the copies (its value for one depends on the others in "
+                    "the batch): computed step by step from now on",
+                    getattr(self.reward, "name", "reward"),
+                )
+                return self._step_by_step(steps, task_score, step_score, probes)
+        return total, stacked
+
+    def _step_state(
+        self, inputs: Mapping[str, torch.Tensor], task_score: torch.Tensor,
+        step_score: torch.Tensor, i: int,
+    ) -> dict[str, Any]:
+        """The mapping :meth:`reward_of` would have given the reward after step ``i``."""
+        state = self.inputs(self._constants)
+        state.update(inputs)
+        state["task_score"] = task_score[:, i].reshape(self._num_envs)
+        state["step_score"] = step_score[:, i].reshape(self._num_envs)
+        return {k: state[k] for k in (*self._fields, "task_score", "step_score")}
+
+    def _step_by_step(
+        self,
+        steps: Sequence[Mapping[str, torch.Tensor]],
+        task_score: torch.Tensor,
+        step_score: torch.Tensor,
+        done: Mapping[int, tuple[torch.Tensor, torch.Tensor]],
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        outs = []
+        for i, inputs in enumerate(steps):
+            if i in done:
+                outs.append(done[i])
+                continue
+            t0 = time.perf_counter()
+            outs.append(self._evaluate(self._step_state(inputs, task_score, step_score, i),
+                                       self._num_envs))
+            if self.max_step_ms > 0:
+                self._check_time((time.perf_counter() - t0) * 1e3)
+        return torch.stack([o[0] for o in outs], 1), torch.stack([o[1] for o in outs], 1)
+
+    def _evaluate(self, state: Mapping[str, Any], rows: int) -> tuple[torch.Tensor, torch.Tensor]:
+        """``reward(state)`` for ``rows`` rows, checked: ``(total [rows, 1], terms [rows, K])``."""
         try:
             total, terms = self._call(self.reward, state)
         except RewardFailure:
@@ -181,24 +308,24 @@ class RewardTransform(Transform):
             raise RewardFailure(
                 f"reward {self.reward.name!r} raised {type(err).__name__}: {_last_line(err)}"
             ) from err
-        if self.max_step_ms > 0:
-            self._check_time((time.perf_counter() - t0) * 1e3)
-        bs = torch.Size([self._num_envs])
+        bs = torch.Size([rows])
         if list(terms) != self.term_names:
             raise RewardFailure(
                 f"reward {self.reward.name!r} returned the terms {list(terms)}, but "
                 f"{self.term_names} before: its terms must not change between steps"
             )
-        # one [N, K] tensor (K = len(term_names)); checked after the cast to float32: a
+        # one [rows, K] tensor (K = len(term_names)); checked after the cast to float32: a
         # float64 1e300 is finite but becomes inf
         total = total.reshape(*bs, 1).to(torch.float32)
         stacked = self._stack(terms, bs)
         if not (bool(torch.isfinite(total).all()) and bool(torch.isfinite(stacked).all())):
             counts = (~torch.isfinite(stacked)).sum(0).tolist()
             bad = {k: int(v) for k, v in zip(self.term_names, counts, strict=True) if v}
+            n = self._num_envs
+            of = "copies" if rows == n else f"copy-steps ({n} copies x {rows // n} steps)"
             raise NonFiniteRewardError(
                 f"reward {self.reward.name!r} is non-finite (as float32) in "
-                f"{int((~torch.isfinite(total)).sum())} of {total.numel()} copies"
+                f"{int((~torch.isfinite(total)).sum())} of {total.numel()} {of}"
                 + (f"; non-finite terms: {bad}" if bad else "")
             )
         return total, stacked
@@ -211,8 +338,9 @@ class RewardTransform(Transform):
         next_tensordict.set("reward_terms", stacked)
         return next_tensordict
 
-    def _check_time(self, ms: float) -> None:
-        self._slow = self._slow + 1 if ms > self.max_step_ms else 0
+    def _check_time(self, ms: float, steps: int = 1) -> None:
+        """Count ``steps`` steps of ``ms`` each; raise after :data:`SLOW_STEPS` in a row."""
+        self._slow = self._slow + steps if ms > self.max_step_ms else 0
         if self._slow >= SLOW_STEPS:
             raise RewardTooSlowError(
                 f"reward {self.reward.name!r} took {ms:.0f} ms per step ({self._slow} steps in a "

@@ -11,7 +11,7 @@ from roska.envs import make_task
 from roska.reward.builtin import builtin_reward
 from roska.rl.actor_critic import build_actor_critic
 from roska.rl.collector import RolloutCollector
-from roska.rl.env import TaskEnv, make_env
+from roska.rl.env import TaskEnv, make_env, reward_transform
 
 CFG = PPOConfig(horizon=8, actor_hidden=[16], critic_hidden=[16])
 
@@ -134,3 +134,138 @@ def test_after_a_swap_to_other_terms_the_carried_terms_are_a_resets():
     carried = data.get(("next", "reward_terms"))[:, :-1]
     reset = data.get(("next", "done"))[:, :-1]
     assert torch.equal(data.get("reward_terms")[:, 1:], torch.where(reset, 0.0, carried))
+
+
+class _Counted:
+    """``reward`` with its calls counted (the rows of each call noted)."""
+
+    def __init__(self, reward):
+        self.inner, self.name, self.rows = reward, reward.name, []
+
+    def __call__(self, state):
+        self.rows.append(int(state["task_score"].shape[0]))
+        return self.inner(state)
+
+
+def _twins(name, n, steps, reward_of_task, obs_norm=True):
+    """A torchrl collector and a lean one over twin stacks with the reward ``reward_of_task``."""
+    torch.manual_seed(0)
+    actor, _ = build_actor_critic(
+        make_task(name, num_envs=1).observation_dim, make_task(name, num_envs=1).action_dim, CFG
+    )
+    with torch.no_grad():
+        actor.net.log_std.fill_(0.5)
+    envs = []
+    for _ in range(2):
+        task = make_task(name, num_envs=n, seed=3, max_episode_steps=steps)
+        task.seed(3)
+        envs.append(make_env(task, reward_of_task(task), obs_norm=obs_norm))
+    ref = Collector(
+        envs[0], actor, frames_per_batch=n * CFG.horizon, total_frames=-1, use_buffers=False,
+        auto_register_policy_transforms=False,
+    )  # fmt: skip
+    return ref, RolloutCollector(envs[1], actor, CFG.horizon), envs
+
+
+def _epochs(ref, lean, epochs):
+    torch.manual_seed(7)
+    with set_exploration_type(ExplorationType.RANDOM):
+        want = [ref.rollout() for _ in range(epochs)]
+    torch.manual_seed(7)
+    got = [lean.rollout() for _ in range(epochs)]
+    ref.shutdown()
+    return want, got
+
+
+def test_the_reward_is_one_call_per_epoch_after_the_first_epochs_check():
+    ref, lean, envs = _twins("ant", 6, 11, lambda t: _Counted(builtin_reward("human", t)))
+    want, got = _epochs(ref, lean, 3)
+    for i, (w, g) in enumerate(zip(want, got, strict=True)):
+        _assert_same(w, g, f"epoch {i}")
+    rows = reward_transform(envs[1]).reward.rows
+    h = CFG.horizon
+    # the probe of the terms (6 rows); epoch 0: the batch and its check on steps 0 and h-1;
+    # epochs 1 and 2: the batch alone
+    assert rows == [6, 6 * h, 6, 6, 6 * h, 6 * h]
+
+
+class _Centred:
+    """Couples the copies: the torso height minus its mean over the batch."""
+
+    name = "centred"
+
+    def __call__(self, state):
+        z = state["torso_position"][:, 2]
+        r = z - z.mean()
+        return r, {"centred": r}
+
+
+def test_a_reward_that_couples_the_copies_is_computed_step_by_step(caplog):
+    ref, lean, envs = _twins("ant", 5, 9, lambda t: _Counted(_Centred()), obs_norm=False)
+    with caplog.at_level("WARNING", logger="roska.rl.transforms"):
+        want, got = _epochs(ref, lean, 3)
+    for i, (w, g) in enumerate(zip(want, got, strict=True)):
+        _assert_same(w, g, f"epoch {i}")  # torchrl's per-step rewards, bit for bit
+    assert [r.message.count("couples the copies") for r in caplog.records] == [1]
+    rows = reward_transform(envs[1]).reward.rows
+    h = CFG.horizon
+    # probe; epoch 0: the batch, the check's two steps, the other h-2 steps; then per step
+    assert rows == [5, 5 * h, 5, 5] + [5] * (h - 2) + [5] * (2 * h)
+
+
+class _NaNAt:
+    """Zero, except NaN after the ``step``-th step of an episode (``progress_buf``)."""
+
+    name = "nan_at"
+
+    def __init__(self, step):
+        self.step = step
+
+    def __call__(self, state):
+        r = torch.zeros_like(state["task_score"])
+        r[state["progress_buf"] == self.step] = float("nan")
+        return r, {"r": r}
+
+
+def test_a_non_finite_reward_in_the_epochs_call_names_the_copies_and_steps():
+    from roska.rl.transforms import NonFiniteRewardError
+
+    task = make_task("ant", num_envs=4, seed=0)
+    env = make_env(task, _NaNAt(step=5), obs_norm=False)
+    actor, _ = build_actor_critic(60, 8, CFG)
+    lean = RolloutCollector(env, actor, CFG.horizon)
+    with pytest.raises(NonFiniteRewardError, match=r"nan_at.*in 4 of 32 copy-steps \(4 copies "
+                       r"x 8 steps\); non-finite terms: \{'r': 4\}"):
+        lean.rollout()
+
+
+class _Sleeps:
+    """Sleeps ``sleep_s`` in each call over more than ``rows`` rows (the epoch's call)."""
+
+    name = "sleeps"
+
+    def __init__(self, rows, sleep_s):
+        self.rows, self.sleep_s = rows, sleep_s
+
+    def __call__(self, state):
+        import time
+
+        if state["task_score"].shape[0] > self.rows:
+            time.sleep(self.sleep_s)
+        x = torch.zeros_like(state["task_score"])
+        return x, {"zero": x}
+
+
+def test_the_time_limit_holds_per_step_of_the_epochs_call():
+    from roska.rl.transforms import RewardTooSlowError
+
+    actor, _ = build_actor_critic(60, 8, CFG)
+    task = make_task("ant", num_envs=2, seed=0)
+    # 0.2 s for 8 steps: 25 ms a step, over a 10 ms limit on 8 >= 3 steps in a row
+    env = make_env(task, _Sleeps(rows=2, sleep_s=0.2), obs_norm=False, reward_max_step_ms=10)
+    with pytest.raises(RewardTooSlowError, match=r"sleeps.*took 2\d ms per step.*limit 10 ms"):
+        RolloutCollector(env, actor, CFG.horizon).rollout()
+    # 0.04 s for 8 steps: 5 ms a step, within the limit
+    twin = make_task("ant", num_envs=2, seed=0)
+    env = make_env(twin, _Sleeps(rows=2, sleep_s=0.04), obs_norm=False, reward_max_step_ms=10)
+    RolloutCollector(env, actor, CFG.horizon).rollout()
