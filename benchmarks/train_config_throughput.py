@@ -2,7 +2,9 @@
 
 What users and the study run: each task at ``scale=small`` (``--scale`` for ``cpu_ant``,
 ``cpu_humanoid``, ``paper``), its own PPO settings (``conf/ppo/<task>.yaml``), ``num_envs``
-copies x ``ppo.horizon``, one MuJoCo thread and one torch thread, the human reward. The trainer
+copies x ``ppo.horizon``, one MuJoCo thread and one torch thread, the human reward
+(``--reward designer``: the offline designer's first reward for the task, the code a run's
+first candidate trains on, checked and compiled as a candidate is). The trainer
 is built as a job builds it (``roska.evolution.jobs._JobRun.make_trainer``):
 ``task_class(name, module)(num_envs=, seed=, nthread=, **task.kwargs)``, then
 ``PPOTrainer(task, reward, ppo, seed=)``, the config composed by Hydra as ``roska.main`` does.
@@ -81,16 +83,42 @@ def compose(task: str, scale: str, overrides: list[str]) -> Any:
 
 
 def job_trainer(cfg: Any, nthread: int, reward: str, seed: int) -> Any:
-    """The trainer a job of ``cfg`` builds (``_JobRun.make_trainer``)."""
+    """The trainer a job of ``cfg`` builds (``_JobRun.make_trainer``); ``reward`` is
+    ``human``, ``sparse`` or the path of reward code (checked and compiled as a candidate is)."""
+    import tempfile
+
     from roska.envs import task_class
     from roska.reward.builtin import builtin_reward
+    from roska.reward.pipeline import reward_from_source
     from roska.rl.trainer import PPOTrainer
 
     t = cfg.task
     task = task_class(t.name, t.module)(
         num_envs=cfg.scale.num_envs, seed=seed, nthread=nthread, **t.kwargs
     )
-    return PPOTrainer(task, builtin_reward(reward, task), cfg.ppo, seed=seed)
+    if reward.endswith(".py"):
+        workdir = tempfile.mkdtemp(prefix="roska_bench_reward_")
+        fn = reward_from_source(Path(reward).read_text(), task, workdir, "designer")
+    else:
+        fn = builtin_reward(reward, task)
+    return PPOTrainer(task, fn, cfg.ppo, seed=seed)
+
+
+def designer_reward(cfg: Any, seed: int) -> Path:
+    """The offline designer's first reward for ``cfg``'s task (what a run's first candidate
+    trains on), written under /tmp: the same code for this checkout and the baseline."""
+    from roska.envs import task_class
+    from roska.llm.factory import make_designer
+    from roska.llm.prompts import design_request
+    from roska.reward.extract import extract_code
+
+    t = cfg.task
+    task = task_class(t.name, t.module)(num_envs=1, seed=seed, **t.kwargs)
+    reply = make_designer(cfg.llm, seed=seed).generate(design_request(task, 1, seed=seed))[0]
+    task.close()
+    path = Path("/tmp") / f"roska_bench_{t.name}_designer_seed{seed}.py"
+    path.write_text(extract_code(reply.text))
+    return path
 
 
 def worker(args: argparse.Namespace) -> None:
@@ -320,6 +348,8 @@ def bench_task(name: str, args: argparse.Namespace, base: Path | None) -> dict:
 
     cfg = compose(name, args.scale, args.override)
     frames = cfg.scale.num_envs * cfg.ppo.horizon
+    if args.reward == "designer":
+        args = argparse.Namespace(**{**vars(args), "reward": str(designer_reward(cfg, args.seed))})
     probe = job_trainer(cfg, args.threads, args.reward, args.seed)
     task = probe.task
     physics = Physics(task, cfg.ppo.horizon, args.threads)
@@ -399,7 +429,9 @@ def main() -> None:
     p.add_argument("--warmup", type=int, default=3)
     p.add_argument("--threads", type=int, default=1, help="MuJoCo threads (the job's nthread)")
     p.add_argument("--torch-threads", type=int, default=1)
-    p.add_argument("--reward", default="human")
+    p.add_argument("--reward", default="human",
+                   help="human, sparse, designer (the offline designer's first reward for the "
+                        "task) or the path of reward code")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--override", action="append", default=[], help="extra Hydra overrides")
     p.add_argument("--baseline", default=BASELINE, help="the commit to compare with")
