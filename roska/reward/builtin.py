@@ -31,6 +31,8 @@ class SparseReward:
     """
 
     name = "sparse"
+    #: the inputs it reads: no field of the task's state, so none is copied for it
+    arg_names = ("task_score", "step_score")
 
     def __call__(self, state: Mapping[str, Any]) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
         score = state["step_score"] if "step_score" in state else state["task_score"]

@@ -152,6 +152,8 @@ def test_sparse_reward_trains_on_the_per_step_score_not_the_episode_statistic():
     env = make_env(task, SparseReward())
     td = env.rollout(3)
     assert td["next", "step_score"].shape == td["next", "task_score"].shape == (2, 3, 1)
+    # it reads the scores alone: no field of the task's state is copied for it
+    assert reward_transform(env).step_inputs() == {} and reward_transform(env).inputs() == {}
 
 
 class _Float64Huge:
