@@ -1,0 +1,56 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 4, "sample": 5, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 1.426, "temperature": 1.713}, {"name": "upright", "transform": "exp", "weight": 0.2669, "temperature": 0.2491}, {"name": "height", "transform": "tanh", "weight": 0.2684, "temperature": 2.233}, {"name": "alive", "transform": "linear", "weight": 0.3144, "temperature": null}, {"name": "action_cost", "transform": "exp", "weight": 0.04562, "temperature": 0.7848}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    targets: torch.Tensor,
+    up_proj: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 1.426
+    forward_velocity_temperature = 1.713
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.2669
+    upright_temperature = 0.2491
+    upright = upright_weight * torch.exp(-(1.0 - upright_raw) / upright_temperature)
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.2684
+    height_temperature = 2.233
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 0.3144
+    alive = alive_weight * alive_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.04562
+    action_cost_temperature = 0.7848
+    action_cost = action_cost_weight * torch.exp(-action_cost_raw / action_cost_temperature)
+
+    total = forward_velocity
+    total = total + upright
+    total = total + height
+    total = total + alive
+    total = total + action_cost
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "upright": upright,
+        "height": height,
+        "alive": alive,
+        "action_cost": action_cost,
+    }
+    return total, terms

@@ -1,0 +1,48 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 3, "sample": 1, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 0.4684, "temperature": 1.441}, {"name": "upright", "transform": "linear", "weight": 0.05, "temperature": null}, {"name": "action_cost", "transform": "exp", "weight": 0.3289, "temperature": 0.5595}, {"name": "spin", "transform": "linear", "weight": 0.02297, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    targets: torch.Tensor,
+    up_proj: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 0.4684
+    forward_velocity_temperature = 1.441
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.05
+    upright = upright_weight * upright_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.3289
+    action_cost_temperature = 0.5595
+    action_cost = action_cost_weight * torch.exp(-action_cost_raw / action_cost_temperature)
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.02297
+    spin = -spin_weight * spin_raw
+
+    total = forward_velocity
+    total = total + upright
+    total = total + action_cost
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "upright": upright,
+        "action_cost": action_cost,
+        "spin": spin,
+    }
+    return total, terms
