@@ -1,0 +1,38 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 1, "sample": 2, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "linear", "weight": 4.35, "temperature": null}, {"name": "energy", "transform": "linear", "weight": 0.04157, "temperature": null}, {"name": "action_cost", "transform": "linear", "weight": 0.02364, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    targets: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 4.35
+    forward_velocity = forward_velocity_weight * forward_velocity_raw
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.04157
+    energy = -energy_weight * energy_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.02364
+    action_cost = -action_cost_weight * action_cost_raw
+
+    total = forward_velocity
+    total = total + energy
+    total = total + action_cost
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "energy": energy,
+        "action_cost": action_cost,
+    }
+    return total, terms
