@@ -169,10 +169,16 @@ class RewardTransform(Transform):
             for v in (getattr(task, k),)
         }
 
-    def _state(self, task_score: torch.Tensor, step_score: torch.Tensor) -> dict[str, Any]:
-        """The reward function's input mapping after a step: :meth:`inputs` plus the step's
-        ``task_score`` and ``step_score`` as ``[N]``."""
-        state = self.inputs()
+    def _state(
+        self, task_score: torch.Tensor, step_score: torch.Tensor,
+        copies: Mapping[str, torch.Tensor] | None = None,
+    ) -> dict[str, Any]:
+        """The reward function's input mapping after a step: the copies of its batched fields
+        (``copies``, default :meth:`step_inputs` now), of the constants, and the step's
+        ``task_score`` and ``step_score`` as ``[N]``, in :meth:`inputs`' order."""
+        state = self.inputs(self._constants)
+        state.update(self.step_inputs() if copies is None else copies)
+        state = {k: state[k] for k in self._fields}
         state["task_score"] = task_score.reshape(self._num_envs)
         state["step_score"] = step_score.reshape(self._num_envs)
         return state
@@ -252,7 +258,8 @@ class RewardTransform(Transform):
         if self._rowwise is None:
             # the steps' own copies go to these calls (a reward may write into its inputs;
             # each is used once)
-            probes = {i: self._evaluate(self._step_state(steps[i], task_score, step_score, i), n)
+            probes = {i: self._evaluate(
+                self._state(task_score[:, i], step_score[:, i], steps[i]), n)
                       for i in sorted({0, t - 1})}
             self._rowwise = all(
                 torch.allclose(total[:, i], tot, rtol=1e-4, atol=1e-6)
@@ -268,17 +275,6 @@ class RewardTransform(Transform):
                 return self._step_by_step(steps, task_score, step_score, probes)
         return total, stacked
 
-    def _step_state(
-        self, inputs: Mapping[str, torch.Tensor], task_score: torch.Tensor,
-        step_score: torch.Tensor, i: int,
-    ) -> dict[str, Any]:
-        """The mapping :meth:`reward_of` would have given the reward after step ``i``."""
-        state = self.inputs(self._constants)
-        state.update(inputs)
-        state["task_score"] = task_score[:, i].reshape(self._num_envs)
-        state["step_score"] = step_score[:, i].reshape(self._num_envs)
-        return {k: state[k] for k in (*self._fields, "task_score", "step_score")}
-
     def _step_by_step(
         self,
         steps: Sequence[Mapping[str, torch.Tensor]],
@@ -292,8 +288,8 @@ class RewardTransform(Transform):
                 outs.append(done[i])
                 continue
             t0 = time.perf_counter()
-            outs.append(self._evaluate(self._step_state(inputs, task_score, step_score, i),
-                                       self._num_envs))
+            outs.append(self._evaluate(
+                self._state(task_score[:, i], step_score[:, i], inputs), self._num_envs))
             if self.max_step_ms > 0:
                 self._check_time((time.perf_counter() - t0) * 1e3)
         return torch.stack([o[0] for o in outs], 1), torch.stack([o[1] for o in outs], 1)
