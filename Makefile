@@ -67,6 +67,7 @@ bench: $(VENV)/.bench
 	$(PY) benchmarks/env_throughput.py
 	$(PY) benchmarks/ppo_throughput.py
 	$(PY) benchmarks/train_config_throughput.py
+	$(PY) benchmarks/collection_breakdown.py
 	$(PY) benchmarks/update_threads.py
 	$(PY) benchmarks/coevolution_overhead.py --scale small --override scale.rounds=2 --override scale.samples=3
 	$(PY) benchmarks/checkpoint_cost.py --task humanoid
