@@ -223,10 +223,13 @@ class RewardTransform(Transform):
         after step ``t``), the constants copied once, and the reward called once; for a reward
         whose value for a row depends on that row's inputs alone this is :meth:`reward_of` of
         each step, at a fraction of the calls. The first epoch of each reward checks that: it
-        also calls the reward step by step on the first and the last step and compares
-        (``allclose``, rtol 1e-4, atol 1e-6). A reward that fails the check couples the copies
-        (a mean or maximum over the batch...): its epochs are computed step by step, with the
-        steps' own inputs (what :meth:`reward_of` gives it), and a warning says so once.
+        also calls the reward step by step on the first and the last step, and compares
+        (``allclose``, rtol 1e-4, atol 1e-6) first a call on those two steps' ``2 N`` rows
+        together, then the epoch's call. A reward that fails the check couples the copies (a
+        mean or maximum over the batch, a pairwise term...): its epochs are computed step by
+        step, with the steps' own inputs (what :meth:`reward_of` gives it), and a warning says
+        so once. The ``2 N``-row call comes first so that such a reward is found before it is
+        given ``N x T`` rows (a pairwise term would need their square in memory).
 
         Args:
             steps: the :meth:`step_inputs` of each step, in order (``T`` of them).
@@ -242,7 +245,42 @@ class RewardTransform(Transform):
         n, t = self._num_envs, len(steps)
         if self._rowwise is False:
             return self._step_by_step(steps, task_score, step_score, {})
-        rows = n * t
+        # stacked now: copies, before the probes hand the steps' own inputs to the reward (a
+        # reward may write into its inputs; each is used once)
+        state = self._batched(steps, task_score, step_score)
+        probes: dict[int, tuple[torch.Tensor, torch.Tensor]] = {}
+        if self._rowwise is None:
+            # first on the two probed steps' rows together: a reward that couples the copies is
+            # found before it is given the epoch's N x T rows (a pairwise term over the batch
+            # would grow with their square)
+            ends = sorted({0, t - 1})
+            pair = self._batched([steps[i] for i in ends], task_score[:, ends],
+                                 step_score[:, ends])
+            pair_out = self._evaluate(pair, n * len(ends))
+            probes = {i: self._evaluate(
+                self._state(task_score[:, i], step_score[:, i], steps[i]), n) for i in ends}
+            if not self._agrees(pair_out, n, dict(enumerate(probes.values()))):
+                return self._coupled(steps, task_score, step_score, probes)
+        t0 = time.perf_counter()
+        out = self._evaluate(state, n * t)
+        if self.max_step_ms > 0:
+            self._check_time((time.perf_counter() - t0) * 1e3 / t, steps=t)
+        if self._rowwise is None:
+            if not self._agrees(out, n, probes):
+                return self._coupled(steps, task_score, step_score, probes)
+            self._rowwise = True
+        return out[0].reshape(n, t, 1), out[1].reshape(n, t, -1)
+
+    def _batched(
+        self,
+        steps: Sequence[Mapping[str, torch.Tensor]],
+        task_score: torch.Tensor,
+        step_score: torch.Tensor,
+    ) -> dict[str, Any]:
+        """The reward's input for the rows of ``steps`` in one batch, copy-major (row ``i T + t``
+        is copy ``i`` after step ``t``): the per-step fields stacked (copies), the constants
+        copied once; ``task_score``, ``step_score`` ``[N, T, 1]``."""
+        rows = self._num_envs * len(steps)
         state = self.inputs(self._constants)
         for k in self._per_step:
             x = torch.stack([s[k] for s in steps], dim=1)
@@ -250,30 +288,37 @@ class RewardTransform(Transform):
         state = {k: state[k] for k in self._fields}  # the order reward_of gives them in
         state["task_score"] = task_score.reshape(rows)
         state["step_score"] = step_score.reshape(rows)
-        t0 = time.perf_counter()
-        total, stacked = self._evaluate(state, rows)
-        if self.max_step_ms > 0:
-            self._check_time((time.perf_counter() - t0) * 1e3 / t, steps=t)
-        total, stacked = total.reshape(n, t, 1), stacked.reshape(n, t, -1)
-        if self._rowwise is None:
-            # the steps' own copies go to these calls (a reward may write into its inputs;
-            # each is used once)
-            probes = {i: self._evaluate(
-                self._state(task_score[:, i], step_score[:, i], steps[i]), n)
-                      for i in sorted({0, t - 1})}
-            self._rowwise = all(
-                torch.allclose(total[:, i], tot, rtol=1e-4, atol=1e-6)
-                and torch.allclose(stacked[:, i], terms, rtol=1e-4, atol=1e-6)
-                for i, (tot, terms) in probes.items()
-            )
-            if not self._rowwise:
-                log.warning(
-                    "reward %r couples the copies (its value for one depends on the others in "
-                    "the batch): computed step by step from now on",
-                    getattr(self.reward, "name", "reward"),
-                )
-                return self._step_by_step(steps, task_score, step_score, probes)
-        return total, stacked
+        return state
+
+    @staticmethod
+    def _agrees(
+        batch: tuple[torch.Tensor, torch.Tensor],
+        n: int,
+        probes: Mapping[int, tuple[torch.Tensor, torch.Tensor]],
+    ) -> bool:
+        """Whether a batched call's rows (copy-major, ``n`` copies) of the steps ``probes``
+        names match the step-by-step calls (``allclose``, rtol 1e-4, atol 1e-6)."""
+        total, terms = batch[0].reshape(n, -1, 1), batch[1].reshape(n, -1, batch[1].shape[-1])
+        return all(
+            torch.allclose(total[:, i], tot, rtol=1e-4, atol=1e-6)
+            and torch.allclose(terms[:, i], trm, rtol=1e-4, atol=1e-6)
+            for i, (tot, trm) in probes.items()
+        )
+
+    def _coupled(
+        self,
+        steps: Sequence[Mapping[str, torch.Tensor]],
+        task_score: torch.Tensor,
+        step_score: torch.Tensor,
+        probes: Mapping[int, tuple[torch.Tensor, torch.Tensor]],
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        self._rowwise = False
+        log.warning(
+            "reward %r couples the copies (its value for one depends on the others in the "
+            "batch): computed step by step from now on",
+            getattr(self.reward, "name", "reward"),
+        )
+        return self._step_by_step(steps, task_score, step_score, probes)
 
     def _step_by_step(
         self,

@@ -184,9 +184,9 @@ def test_the_reward_is_one_call_per_epoch_after_the_first_epochs_check():
         _assert_same(w, g, f"epoch {i}")
     rows = reward_transform(envs[1]).reward.rows
     h = CFG.horizon
-    # the probe of the terms (6 rows); epoch 0: the batch and its check on steps 0 and h-1;
-    # epochs 1 and 2: the batch alone
-    assert rows == [6, 6 * h, 6, 6, 6 * h, 6 * h]
+    # the probe of the terms (6 rows); epoch 0: the check (steps 0 and h-1 together, then
+    # each alone) and the batch; epochs 1 and 2: the batch alone
+    assert rows == [6, 2 * 6, 6, 6, 6 * h, 6 * h, 6 * h]
 
 
 class _Centred:
@@ -209,8 +209,39 @@ def test_a_reward_that_couples_the_copies_is_computed_step_by_step(caplog):
     assert [r.message.count("couples the copies") for r in caplog.records] == [1]
     rows = reward_transform(envs[1]).reward.rows
     h = CFG.horizon
-    # probe; epoch 0: the batch, the check's two steps, the other h-2 steps; then per step
-    assert rows == [5, 5 * h, 5, 5] + [5] * (h - 2) + [5] * (2 * h)
+    # probe; epoch 0: the check's two steps together and alone, the other h-2 steps; then
+    # per step: never the epoch's 5 x h rows
+    assert rows == [5, 2 * 5, 5, 5] + [5] * (h - 2) + [5] * (2 * h)
+
+
+class _Pairwise:
+    """Couples the copies through a pairwise term (each copy's mean distance to the others'
+    torsos), as a reward over the batch might: its memory grows with the square of the rows,
+    so it refuses (as a worker's memory ceiling would) more rows than the ``limit``."""
+
+    name = "pairwise"
+
+    def __init__(self, limit):
+        self.limit = limit
+
+    def __call__(self, state):
+        p = state["torso_position"]
+        if p.shape[0] > self.limit:
+            raise MemoryError(f"{p.shape[0]} x {p.shape[0]} distances")
+        r = torch.cdist(p, p).mean(1)
+        return r, {"spread": r}
+
+
+def test_a_pairwise_reward_is_found_coupled_before_the_epochs_rows(caplog):
+    h = CFG.horizon
+    ref, lean, envs = _twins("ant", 4, 9, lambda t: _Counted(_Pairwise(limit=2 * 4)),
+                             obs_norm=False)
+    with caplog.at_level("WARNING", logger="roska.rl.transforms"):
+        want, got = _epochs(ref, lean, 2)  # the old order gave it 4 x h rows: a RewardFailure
+    for i, (w, g) in enumerate(zip(want, got, strict=True)):
+        _assert_same(w, g, f"epoch {i}")
+    assert [r.message.count("couples the copies") for r in caplog.records] == [1]
+    assert max(reward_transform(envs[1]).reward.rows) == 2 * 4 < 4 * h
 
 
 class _NaNAt:
