@@ -51,7 +51,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from train_config_throughput import TASKS, Physics, compose, job_trainer
+from train_config_throughput import TASKS, Physics, compose, job_trainer, rounded
 
 PARTS = ("physics", "observation", "resets", "policy", "obs_stats", "reward", "rest")
 #: the parts a compiled per-step kernel of the task would take over, together
@@ -171,13 +171,6 @@ def main() -> None:
             f"{t:24s} {r['own_physics_vs_limit']:5.2f} {r['collect_vs_physics']:6.2f} "
             + " ".join(f"{w[k]:11.2f}" for k in cols)
         )
-
-    def rounded(x: Any) -> Any:
-        if isinstance(x, float):
-            return round(x, 4)
-        if isinstance(x, dict):
-            return {k: rounded(v) for k, v in x.items()}
-        return x
 
     print(
         json.dumps(

@@ -339,6 +339,15 @@ def baseline_tree(rev: str) -> Path:
     return path
 
 
+def rounded(x: Any) -> Any:
+    """``x`` with every float (also in nested dicts) rounded to 4 places, for the JSON line."""
+    if isinstance(x, float):
+        return round(x, 4)
+    if isinstance(x, dict):
+        return {k: rounded(v) for k, v in x.items()}
+    return x
+
+
 def median(xs: list[float]) -> float:
     return statistics.median(xs) if xs else float("nan")
 
@@ -463,13 +472,6 @@ def main() -> None:
                  f"{b['epoch_s']:.3f}" if b else "-",
                  f"{ra['epoch_vs_baseline']:.2f}" if b else "-"]
         print("| " + " | ".join(cells) + " |")
-
-    def rounded(x: Any) -> Any:
-        if isinstance(x, float):
-            return round(x, 4)
-        if isinstance(x, dict):
-            return {k: rounded(v) for k, v in x.items()}
-        return x
 
     print(json.dumps({"results": rounded(results), "scale": args.scale, "threads": args.threads,
                       "torch_threads": args.torch_threads, "baseline": args.baseline if base else None,

@@ -260,14 +260,16 @@ class RewardTransform(Transform):
             probes = {i: self._evaluate(
                 self._state(task_score[:, i], step_score[:, i], steps[i]), n) for i in ends}
             if not self._agrees(pair_out, n, dict(enumerate(probes.values()))):
-                return self._coupled(steps, task_score, step_score, probes)
+                self._found_coupled()
+                return self._step_by_step(steps, task_score, step_score, probes)
         t0 = time.perf_counter()
         out = self._evaluate(state, n * t)
         if self.max_step_ms > 0:
             self._check_time((time.perf_counter() - t0) * 1e3 / t, steps=t)
         if self._rowwise is None:
             if not self._agrees(out, n, probes):
-                return self._coupled(steps, task_score, step_score, probes)
+                self._found_coupled()
+                return self._step_by_step(steps, task_score, step_score, probes)
             self._rowwise = True
         return out[0].reshape(n, t, 1), out[1].reshape(n, t, -1)
 
@@ -305,20 +307,13 @@ class RewardTransform(Transform):
             for i, (tot, trm) in probes.items()
         )
 
-    def _coupled(
-        self,
-        steps: Sequence[Mapping[str, torch.Tensor]],
-        task_score: torch.Tensor,
-        step_score: torch.Tensor,
-        probes: Mapping[int, tuple[torch.Tensor, torch.Tensor]],
-    ) -> tuple[torch.Tensor, torch.Tensor]:
+    def _found_coupled(self) -> None:
         self._rowwise = False
         log.warning(
             "reward %r couples the copies (its value for one depends on the others in the "
             "batch): computed step by step from now on",
             getattr(self.reward, "name", "reward"),
         )
-        return self._step_by_step(steps, task_score, step_score, probes)
 
     def _step_by_step(
         self,
