@@ -176,11 +176,21 @@ class RewardTransform(Transform):
         """The reward function's input mapping after a step: the copies of its batched fields
         (``copies``, default :meth:`step_inputs` now), of the constants, and the step's
         ``task_score`` and ``step_score`` as ``[N]``, in :meth:`inputs`' order."""
+        return self._assemble(self.step_inputs() if copies is None else copies, task_score,
+                              step_score)
+
+    def _assemble(
+        self, batched: Mapping[str, torch.Tensor], task_score: torch.Tensor,
+        step_score: torch.Tensor,
+    ) -> dict[str, Any]:
+        """The reward's input from its batched fields ``[rows, ...]``: copies of the constants
+        added, in :meth:`inputs`' order, then the scores as ``[rows]``."""
         state = self.inputs(self._constants)
-        state.update(self.step_inputs() if copies is None else copies)
+        state.update(batched)
         state = {k: state[k] for k in self._fields}
-        state["task_score"] = task_score.reshape(self._num_envs)
-        state["step_score"] = step_score.reshape(self._num_envs)
+        rows = task_score.numel()
+        state["task_score"] = task_score.reshape(rows)
+        state["step_score"] = step_score.reshape(rows)
         return state
 
     def step_inputs(self) -> dict[str, torch.Tensor]:
@@ -283,14 +293,11 @@ class RewardTransform(Transform):
         is copy ``i`` after step ``t``): the per-step fields stacked (copies), the constants
         copied once; ``task_score``, ``step_score`` ``[N, T, 1]``."""
         rows = self._num_envs * len(steps)
-        state = self.inputs(self._constants)
+        stacked = {}
         for k in self._per_step:
             x = torch.stack([s[k] for s in steps], dim=1)
-            state[k] = x.reshape(rows, *x.shape[2:])
-        state = {k: state[k] for k in self._fields}  # the order reward_of gives them in
-        state["task_score"] = task_score.reshape(rows)
-        state["step_score"] = step_score.reshape(rows)
-        return state
+            stacked[k] = x.reshape(rows, *x.shape[2:])
+        return self._assemble(stacked, task_score, step_score)
 
     @staticmethod
     def _agrees(
