@@ -36,7 +36,10 @@ Per task it measures, epoch by epoch, interleaved (so a busy shared machine slow
 Figures are medians over ``--epochs`` rounds after ``--warmup`` epochs (the two workers take
 turns going first). Ratios (the JSON line), each the median of the rounds' own ratios:
 ``collect_vs_physics`` = physics / collection (1: nothing but physics), ``update_vs_floor`` =
-update / floor, ``epoch_vs_baseline`` = epoch / baseline epoch.
+update / floor, ``epoch_vs_baseline`` = epoch / baseline epoch, ``bound_vs_baseline`` =
+(physics + floor) / baseline epoch: the least ``epoch_vs_baseline`` any collection and update
+of the same model, copies, networks and PPO settings could reach (collection at the physics
+limit, the update at its compute floor).
 
 Usage::
 
@@ -419,7 +422,10 @@ def bench_task(name: str, args: argparse.Namespace, base: Path | None) -> dict:
         out["baseline"] = summary(rows["baseline"])
         bc = [r["collect_s"] for r in rows["baseline"]]
         bu = [r["update_s"] for r in rows["baseline"]]
-        ratios["epoch_vs_baseline"] = paired(ep, [c + u for c, u in zip(bc, bu, strict=True)])
+        base_ep = [c + u for c, u in zip(bc, bu, strict=True)]
+        ratios["epoch_vs_baseline"] = paired(ep, base_ep)
+        ratios["bound_vs_baseline"] = paired([p + f for p, f in zip(phys, flo, strict=True)],
+                                             base_ep)
         ratios["collect_vs_baseline"] = paired(coll, bc)
         ratios["update_vs_baseline"] = paired(upd, bu)
         # same seed, same code path: the scores must agree (a check that both trained alike)
@@ -460,7 +466,7 @@ def main() -> None:
           f"medians of {args.epochs} epochs; {platform.machine()}, {os.cpu_count()} cores, "
           f"torch {torch.__version__}; baseline {args.baseline if base else 'none'}")
     head = ("task", "copies", "epoch", "collect", "update", "physics", "floor", "phys/coll",
-            "upd/floor", "base epoch", "epoch/base")
+            "upd/floor", "base epoch", "epoch/base", "bound/base")
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for name, r in results.items():
@@ -470,7 +476,8 @@ def main() -> None:
                  f"{r['update_s']:.3f}", f"{r['physics_s']:.3f}", f"{r['floor_s']:.3f}",
                  f"{ra['collect_vs_physics']:.2f}", f"{ra['update_vs_floor']:.2f}",
                  f"{b['epoch_s']:.3f}" if b else "-",
-                 f"{ra['epoch_vs_baseline']:.2f}" if b else "-"]
+                 f"{ra['epoch_vs_baseline']:.2f}" if b else "-",
+                 f"{ra['bound_vs_baseline']:.2f}" if b else "-"]
         print("| " + " | ".join(cells) + " |")
 
     print(json.dumps({"results": rounded(results), "scale": args.scale, "threads": args.threads,
