@@ -1,0 +1,27 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 4, "sample": 2, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 0.2367, "temperature": null}, {"name": "heading", "transform": "linear", "weight": 0.3617, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    heading_proj: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.2367
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 0.3617
+    heading = heading_weight * heading_raw
+
+    total = progress
+    total = total + heading
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+    }
+    return total, terms
