@@ -1,0 +1,40 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 1, "sample": 0, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "linear", "weight": 1.926, "temperature": null}, {"name": "energy", "transform": "exp", "weight": 0.1821, "temperature": 1.189}, {"name": "spin", "transform": "linear", "weight": 0.02015, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    targets: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 1.926
+    forward_velocity = forward_velocity_weight * forward_velocity_raw
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.1821
+    energy_temperature = 1.189
+    energy = energy_weight * torch.exp(-energy_raw / energy_temperature)
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.02015
+    spin = -spin_weight * spin_raw
+
+    total = forward_velocity
+    total = total + energy
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "energy": energy,
+        "spin": spin,
+    }
+    return total, terms

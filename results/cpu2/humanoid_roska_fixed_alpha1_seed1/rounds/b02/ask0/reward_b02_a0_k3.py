@@ -1,0 +1,46 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 2, "sample": 3, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 0.7119, "temperature": 3.024}, {"name": "heading", "transform": "exp", "weight": 0.5494, "temperature": 0.4455}, {"name": "height", "transform": "linear", "weight": 0.07981, "temperature": null}, {"name": "alive", "transform": "linear", "weight": 1.0, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    targets: torch.Tensor,
+    heading_proj: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 0.7119
+    forward_velocity_temperature = 3.024
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 0.5494
+    heading_temperature = 0.4455
+    heading = heading_weight * torch.exp(-(1.0 - heading_raw) / heading_temperature)
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.07981
+    height = height_weight * height_raw
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 1.0
+    alive = alive_weight * alive_raw
+
+    total = forward_velocity
+    total = total + heading
+    total = total + height
+    total = total + alive
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "heading": heading,
+        "height": height,
+        "alive": alive,
+    }
+    return total, terms
