@@ -37,9 +37,8 @@ Figures are medians over ``--epochs`` rounds after ``--warmup`` epochs (the two 
 turns going first). Ratios (the JSON line), each the median of the rounds' own ratios:
 ``collect_vs_physics`` = physics / collection (1: nothing but physics), ``update_vs_floor`` =
 update / floor, ``epoch_vs_baseline`` = epoch / baseline epoch, ``bound_vs_baseline`` =
-(physics + floor) / baseline epoch: the least ``epoch_vs_baseline`` any collection and update
-of the same model, copies, networks and PPO settings could reach (collection at the physics
-limit, the update at its compute floor).
+(physics + floor) / baseline epoch: the least ``epoch_vs_baseline`` the same model, copies,
+networks and PPO settings allow (collection at the physics limit, the update at its floor).
 
 Usage::
 
