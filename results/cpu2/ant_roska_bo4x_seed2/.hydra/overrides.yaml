@@ -1,0 +1,5 @@
+- seed=2
+- task=ant
+- method=roska_bo4x
+- +study=cpu2
+- results_dir=/work/main/results/cpu2

@@ -1,0 +1,36 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 4, "sample": 3, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 0.7325, "temperature": null}, {"name": "height", "transform": "tanh", "weight": 0.01297, "temperature": 1.708}, {"name": "action_cost", "transform": "linear", "weight": 0.03069, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.7325
+    progress = progress_weight * progress_raw
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.01297
+    height_temperature = 1.708
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.03069
+    action_cost = -action_cost_weight * action_cost_raw
+
+    total = progress
+    total = total + height
+    total = total + action_cost
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "height": height,
+        "action_cost": action_cost,
+    }
+    return total, terms

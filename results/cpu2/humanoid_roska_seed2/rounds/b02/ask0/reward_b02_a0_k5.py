@@ -1,0 +1,36 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 2, "sample": 5, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 0.3921, "temperature": null}, {"name": "heading", "transform": "linear", "weight": 0.287, "temperature": null}, {"name": "height", "transform": "tanh", "weight": 0.3812, "temperature": 0.5}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    heading_proj: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.3921
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 0.287
+    heading = heading_weight * heading_raw
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.3812
+    height_temperature = 0.5
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    total = progress
+    total = total + heading
+    total = total + height
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+        "height": height,
+    }
+    return total, terms

@@ -1,0 +1,59 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 4, "sample": 2, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 1.462, "temperature": null}, {"name": "heading", "transform": "linear", "weight": 0.351, "temperature": null}, {"name": "upright", "transform": "linear", "weight": 0.1832, "temperature": null}, {"name": "height", "transform": "linear", "weight": 0.2693, "temperature": null}, {"name": "alive", "transform": "linear", "weight": 0.4626, "temperature": null}, {"name": "energy", "transform": "linear", "weight": 0.02233, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    up_proj: torch.Tensor,
+    heading_proj: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 1.462
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 0.351
+    heading = heading_weight * heading_raw
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.1832
+    upright = upright_weight * upright_raw
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.2693
+    height = height_weight * height_raw
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 0.4626
+    alive = alive_weight * alive_raw
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.02233
+    energy = -energy_weight * energy_raw
+
+    total = progress
+    total = total + heading
+    total = total + upright
+    total = total + height
+    total = total + alive
+    total = total + energy
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+        "upright": upright,
+        "height": height,
+        "alive": alive,
+        "energy": energy,
+    }
+    return total, terms
