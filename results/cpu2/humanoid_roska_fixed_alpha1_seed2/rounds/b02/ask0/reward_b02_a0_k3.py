@@ -1,0 +1,43 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 2, "sample": 3, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 0.4071, "temperature": null}, {"name": "heading", "transform": "linear", "weight": 0.7091, "temperature": null}, {"name": "upright", "transform": "linear", "weight": 0.06467, "temperature": null}, {"name": "alive", "transform": "linear", "weight": 0.5586, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    up_proj: torch.Tensor,
+    heading_proj: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.4071
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 0.7091
+    heading = heading_weight * heading_raw
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.06467
+    upright = upright_weight * upright_raw
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 0.5586
+    alive = alive_weight * alive_raw
+
+    total = progress
+    total = total + heading
+    total = total + upright
+    total = total + alive
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+        "upright": upright,
+        "alive": alive,
+    }
+    return total, terms
