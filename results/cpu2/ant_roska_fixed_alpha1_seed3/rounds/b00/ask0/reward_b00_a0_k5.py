@@ -1,0 +1,36 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 0, "sample": 5, "origin": "fresh", "terms": [{"name": "progress", "transform": "linear", "weight": 1.049, "temperature": null}, {"name": "heading", "transform": "exp", "weight": 1.0, "temperature": 0.1998}, {"name": "action_cost", "transform": "linear", "weight": 0.009411, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    heading_proj: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 1.049
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 1.0
+    heading_temperature = 0.1998
+    heading = heading_weight * torch.exp(-(1.0 - heading_raw) / heading_temperature)
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.009411
+    action_cost = -action_cost_weight * action_cost_raw
+
+    total = progress
+    total = total + heading
+    total = total + action_cost
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+        "action_cost": action_cost,
+    }
+    return total, terms

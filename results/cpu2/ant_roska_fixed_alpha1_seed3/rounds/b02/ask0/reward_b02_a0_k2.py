@@ -1,0 +1,51 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 2, "sample": 2, "origin": "refine", "terms": [{"name": "progress", "transform": "tanh", "weight": 0.5359, "temperature": 3.091}, {"name": "height", "transform": "tanh", "weight": 0.2459, "temperature": 1.749}, {"name": "energy", "transform": "exp", "weight": 0.2993, "temperature": 0.6507}, {"name": "joint_limit", "transform": "linear", "weight": 0.1949, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    dof_pos: torch.Tensor,
+    dof_vel: torch.Tensor,
+    dof_limits_lower: torch.Tensor,
+    dof_limits_upper: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.5359
+    progress_temperature = 3.091
+    progress = progress_weight * torch.tanh(progress_raw / progress_temperature)
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.2459
+    height_temperature = 1.749
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.2993
+    energy_temperature = 0.6507
+    energy = energy_weight * torch.exp(-energy_raw / energy_temperature)
+
+    # joint_limit: fraction of joints within 2% of a limit
+    joint_limit_span = (dof_limits_upper - dof_limits_lower).clamp_min(1e-6)
+    joint_limit_pos = 2.0 * (dof_pos - dof_limits_lower) / joint_limit_span - 1.0
+    joint_limit_raw = (torch.abs(joint_limit_pos) > 0.98).float().mean(dim=-1)
+    joint_limit_weight = 0.1949
+    joint_limit = -joint_limit_weight * joint_limit_raw
+
+    total = progress
+    total = total + height
+    total = total + energy
+    total = total + joint_limit
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "height": height,
+        "energy": energy,
+        "joint_limit": joint_limit,
+    }
+    return total, terms
