@@ -1,0 +1,71 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 4, "sample": 2, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 0.5959, "temperature": null}, {"name": "heading", "transform": "exp", "weight": 1.0, "temperature": 1.011}, {"name": "height", "transform": "tanh", "weight": 0.1334, "temperature": 1.904}, {"name": "alive", "transform": "linear", "weight": 0.2519, "temperature": null}, {"name": "energy", "transform": "exp", "weight": 0.1843, "temperature": 1.208}, {"name": "action_cost", "transform": "exp", "weight": 0.2559, "temperature": 0.5615}, {"name": "spin", "transform": "exp", "weight": 0.09391, "temperature": 2.465}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    heading_proj: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.5959
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 1.0
+    heading_temperature = 1.011
+    heading = heading_weight * torch.exp(-(1.0 - heading_raw) / heading_temperature)
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.1334
+    height_temperature = 1.904
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 0.2519
+    alive = alive_weight * alive_raw
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.1843
+    energy_temperature = 1.208
+    energy = energy_weight * torch.exp(-energy_raw / energy_temperature)
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.2559
+    action_cost_temperature = 0.5615
+    action_cost = action_cost_weight * torch.exp(-action_cost_raw / action_cost_temperature)
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.09391
+    spin_temperature = 2.465
+    spin = spin_weight * torch.exp(-spin_raw / spin_temperature)
+
+    total = progress
+    total = total + heading
+    total = total + height
+    total = total + alive
+    total = total + energy
+    total = total + action_cost
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+        "height": height,
+        "alive": alive,
+        "energy": energy,
+        "action_cost": action_cost,
+        "spin": spin,
+    }
+    return total, terms
