@@ -1,0 +1,47 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 2, "sample": 1, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 0.1511, "temperature": null}, {"name": "upright", "transform": "exp", "weight": 0.2732, "temperature": 0.1221}, {"name": "height", "transform": "tanh", "weight": 0.07522, "temperature": 2.0}, {"name": "energy", "transform": "exp", "weight": 0.09427, "temperature": 1.167}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    up_proj: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 0.1511
+    progress = progress_weight * progress_raw
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.2732
+    upright_temperature = 0.1221
+    upright = upright_weight * torch.exp(-(1.0 - upright_raw) / upright_temperature)
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.07522
+    height_temperature = 2.0
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.09427
+    energy_temperature = 1.167
+    energy = energy_weight * torch.exp(-energy_raw / energy_temperature)
+
+    total = progress
+    total = total + upright
+    total = total + height
+    total = total + energy
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "upright": upright,
+        "height": height,
+        "energy": energy,
+    }
+    return total, terms
