@@ -1,0 +1,5 @@
+- seed=4
+- task=humanoid
+- method=human_tts
+- +study=cpu2
+- results_dir=/work/main/results/cpu2
