@@ -1,0 +1,40 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 1, "sample": 4, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 1.766, "temperature": 4.025}, {"name": "heading", "transform": "linear", "weight": 0.6652, "temperature": null}, {"name": "action_cost", "transform": "exp", "weight": 0.2161, "temperature": 1.115}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    targets: torch.Tensor,
+    heading_proj: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 1.766
+    forward_velocity_temperature = 4.025
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 0.6652
+    heading = heading_weight * heading_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.2161
+    action_cost_temperature = 1.115
+    action_cost = action_cost_weight * torch.exp(-action_cost_raw / action_cost_temperature)
+
+    total = forward_velocity
+    total = total + heading
+    total = total + action_cost
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "heading": heading,
+        "action_cost": action_cost,
+    }
+    return total, terms

@@ -1,0 +1,55 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 2, "sample": 3, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 2.345, "temperature": 3.223}, {"name": "heading", "transform": "linear", "weight": 0.9198, "temperature": null}, {"name": "upright", "transform": "linear", "weight": 0.1342, "temperature": null}, {"name": "alive", "transform": "linear", "weight": 0.7612, "temperature": null}, {"name": "action_cost", "transform": "exp", "weight": 0.3183, "temperature": 1.596}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    targets: torch.Tensor,
+    up_proj: torch.Tensor,
+    heading_proj: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 2.345
+    forward_velocity_temperature = 3.223
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 0.9198
+    heading = heading_weight * heading_raw
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.1342
+    upright = upright_weight * upright_raw
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 0.7612
+    alive = alive_weight * alive_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.3183
+    action_cost_temperature = 1.596
+    action_cost = action_cost_weight * torch.exp(-action_cost_raw / action_cost_temperature)
+
+    total = forward_velocity
+    total = total + heading
+    total = total + upright
+    total = total + alive
+    total = total + action_cost
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "heading": heading,
+        "upright": upright,
+        "alive": alive,
+        "action_cost": action_cost,
+    }
+    return total, terms

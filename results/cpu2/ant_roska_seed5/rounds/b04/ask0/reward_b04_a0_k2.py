@@ -1,0 +1,56 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 4, "sample": 2, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 7.72, "temperature": 4.77}, {"name": "alive", "transform": "linear", "weight": 1.411, "temperature": null}, {"name": "energy", "transform": "exp", "weight": 0.1014, "temperature": 2.444}, {"name": "action_cost", "transform": "exp", "weight": 0.3806, "temperature": 1.156}, {"name": "spin", "transform": "linear", "weight": 0.02953, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    targets: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 7.72
+    forward_velocity_temperature = 4.77
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # alive: a bonus for every step the robot keeps going
+    alive_raw = torch.ones_like(torso_position[:, 0])
+    alive_weight = 1.411
+    alive = alive_weight * alive_raw
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.1014
+    energy_temperature = 2.444
+    energy = energy_weight * torch.exp(-energy_raw / energy_temperature)
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.3806
+    action_cost_temperature = 1.156
+    action_cost = action_cost_weight * torch.exp(-action_cost_raw / action_cost_temperature)
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.02953
+    spin = -spin_weight * spin_raw
+
+    total = forward_velocity
+    total = total + alive
+    total = total + energy
+    total = total + action_cost
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "alive": alive,
+        "energy": energy,
+        "action_cost": action_cost,
+        "spin": spin,
+    }
+    return total, terms
