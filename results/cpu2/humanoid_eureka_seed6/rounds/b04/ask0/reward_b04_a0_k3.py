@@ -1,0 +1,45 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 4, "sample": 3, "origin": "refine", "terms": [{"name": "progress", "transform": "linear", "weight": 12.49, "temperature": null}, {"name": "heading", "transform": "linear", "weight": 1.243, "temperature": null}, {"name": "height", "transform": "tanh", "weight": 0.104, "temperature": 6.481}, {"name": "energy", "transform": "linear", "weight": 0.1014, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    potentials: torch.Tensor,
+    prev_potentials: torch.Tensor,
+    heading_proj: torch.Tensor,
+    dof_vel: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # progress: speed towards the target, m/s (change of the potential -distance/dt)
+    progress_raw = (potentials - prev_potentials).float()
+    progress_weight = 12.49
+    progress = progress_weight * progress_raw
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 1.243
+    heading = heading_weight * heading_raw
+
+    # height: torso height above the ground, m
+    height_raw = torso_position[:, 2]
+    height_weight = 0.104
+    height_temperature = 6.481
+    height = height_weight * torch.tanh(height_raw / height_temperature)
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.1014
+    energy = -energy_weight * energy_raw
+
+    total = progress
+    total = total + heading
+    total = total + height
+    total = total + energy
+    terms: Dict[str, torch.Tensor] = {
+        "progress": progress,
+        "heading": heading,
+        "height": height,
+        "energy": energy,
+    }
+    return total, terms
