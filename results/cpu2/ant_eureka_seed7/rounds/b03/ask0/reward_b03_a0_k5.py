@@ -1,0 +1,60 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "ant", "round": 3, "sample": 5, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 3.981, "temperature": 7.69}, {"name": "energy", "transform": "linear", "weight": 0.0496, "temperature": null}, {"name": "action_cost", "transform": "linear", "weight": 0.01906, "temperature": null}, {"name": "joint_limit", "transform": "linear", "weight": 0.496, "temperature": null}, {"name": "spin", "transform": "exp", "weight": 0.0725, "temperature": 3.838}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    targets: torch.Tensor,
+    dof_pos: torch.Tensor,
+    dof_vel: torch.Tensor,
+    dof_limits_lower: torch.Tensor,
+    dof_limits_upper: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 3.981
+    forward_velocity_temperature = 7.69
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.0496
+    energy = -energy_weight * energy_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.01906
+    action_cost = -action_cost_weight * action_cost_raw
+
+    # joint_limit: fraction of joints within 2% of a limit
+    joint_limit_span = (dof_limits_upper - dof_limits_lower).clamp_min(1e-6)
+    joint_limit_pos = 2.0 * (dof_pos - dof_limits_lower) / joint_limit_span - 1.0
+    joint_limit_raw = (torch.abs(joint_limit_pos) > 0.98).float().mean(dim=-1)
+    joint_limit_weight = 0.496
+    joint_limit = -joint_limit_weight * joint_limit_raw
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.0725
+    spin_temperature = 3.838
+    spin = spin_weight * torch.exp(-spin_raw / spin_temperature)
+
+    total = forward_velocity
+    total = total + energy
+    total = total + action_cost
+    total = total + joint_limit
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "energy": energy,
+        "action_cost": action_cost,
+        "joint_limit": joint_limit,
+        "spin": spin,
+    }
+    return total, terms
