@@ -1,0 +1,5 @@
+- seed=7
+- task=humanoid
+- method=eureka
+- +study=cpu2
+- results_dir=/work/main/results/cpu2

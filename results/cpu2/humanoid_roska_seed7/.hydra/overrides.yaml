@@ -1,0 +1,5 @@
+- seed=7
+- task=humanoid
+- method=roska
+- +study=cpu2
+- results_dir=/work/main/results/cpu2

@@ -1,0 +1,40 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 0, "sample": 1, "origin": "fresh", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 2.321, "temperature": 3.164}, {"name": "upright", "transform": "exp", "weight": 0.1925, "temperature": 0.08736}, {"name": "spin", "transform": "linear", "weight": 0.01004, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    targets: torch.Tensor,
+    up_proj: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 2.321
+    forward_velocity_temperature = 3.164
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.1925
+    upright_temperature = 0.08736
+    upright = upright_weight * torch.exp(-(1.0 - upright_raw) / upright_temperature)
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.01004
+    spin = -spin_weight * spin_raw
+
+    total = forward_velocity
+    total = total + upright
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "upright": upright,
+        "spin": spin,
+    }
+    return total, terms

@@ -1,0 +1,76 @@
+# roska-design: {"v": 1, "family": "locomotion", "task": "humanoid", "round": 2, "sample": 5, "origin": "refine", "terms": [{"name": "forward_velocity", "transform": "tanh", "weight": 2.199, "temperature": 3.25}, {"name": "heading", "transform": "linear", "weight": 1.0, "temperature": null}, {"name": "upright", "transform": "exp", "weight": 0.04232, "temperature": 0.3539}, {"name": "energy", "transform": "linear", "weight": 0.02527, "temperature": null}, {"name": "action_cost", "transform": "linear", "weight": 0.02252, "temperature": null}, {"name": "joint_limit", "transform": "linear", "weight": 0.2097, "temperature": null}, {"name": "spin", "transform": "linear", "weight": 0.0215, "temperature": null}]}
+import torch
+from typing import Dict, Tuple
+
+
+def compute_reward(
+    torso_position: torch.Tensor,
+    velocity: torch.Tensor,
+    ang_velocity: torch.Tensor,
+    targets: torch.Tensor,
+    up_proj: torch.Tensor,
+    heading_proj: torch.Tensor,
+    dof_pos: torch.Tensor,
+    dof_vel: torch.Tensor,
+    dof_limits_lower: torch.Tensor,
+    dof_limits_upper: torch.Tensor,
+    actions: torch.Tensor,
+) -> Tuple[torch.Tensor, Dict[str, torch.Tensor]]:
+    # forward_velocity: torso velocity along the horizontal direction to the target, m/s
+    forward_velocity_dir = targets[:, 0:2] - torso_position[:, 0:2]
+    forward_velocity_dir = forward_velocity_dir / torch.norm(forward_velocity_dir, p=2, dim=-1, keepdim=True).clamp_min(1e-6)
+    forward_velocity_raw = (velocity[:, 0:2] * forward_velocity_dir).sum(dim=-1)
+    forward_velocity_weight = 2.199
+    forward_velocity_temperature = 3.25
+    forward_velocity = forward_velocity_weight * torch.tanh(forward_velocity_raw / forward_velocity_temperature)
+
+    # heading: alignment of the torso's forward axis with the direction to the target
+    heading_raw = heading_proj
+    heading_weight = 1.0
+    heading = heading_weight * heading_raw
+
+    # upright: alignment of the torso's up axis with the world's up axis
+    upright_raw = up_proj
+    upright_weight = 0.04232
+    upright_temperature = 0.3539
+    upright = upright_weight * torch.exp(-(1.0 - upright_raw) / upright_temperature)
+
+    # energy: mean |action x joint velocity|, the power spent
+    energy_raw = torch.abs(actions * dof_vel).mean(dim=-1)
+    energy_weight = 0.02527
+    energy = -energy_weight * energy_raw
+
+    # action_cost: mean squared action: smooth, economical control
+    action_cost_raw = (actions * actions).mean(dim=-1)
+    action_cost_weight = 0.02252
+    action_cost = -action_cost_weight * action_cost_raw
+
+    # joint_limit: fraction of joints within 2% of a limit
+    joint_limit_span = (dof_limits_upper - dof_limits_lower).clamp_min(1e-6)
+    joint_limit_pos = 2.0 * (dof_pos - dof_limits_lower) / joint_limit_span - 1.0
+    joint_limit_raw = (torch.abs(joint_limit_pos) > 0.98).float().mean(dim=-1)
+    joint_limit_weight = 0.2097
+    joint_limit = -joint_limit_weight * joint_limit_raw
+
+    # spin: torso angular speed, rad/s
+    spin_raw = torch.norm(ang_velocity, p=2, dim=-1)
+    spin_weight = 0.0215
+    spin = -spin_weight * spin_raw
+
+    total = forward_velocity
+    total = total + heading
+    total = total + upright
+    total = total + energy
+    total = total + action_cost
+    total = total + joint_limit
+    total = total + spin
+    terms: Dict[str, torch.Tensor] = {
+        "forward_velocity": forward_velocity,
+        "heading": heading,
+        "upright": upright,
+        "energy": energy,
+        "action_cost": action_cost,
+        "joint_limit": joint_limit,
+        "spin": spin,
+    }
+    return total, terms
