@@ -1,5 +1,7 @@
 """The pre-registered study's grid (conf/study/cpu2.yaml) and the ``design`` that cuts it."""
 
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -108,3 +110,16 @@ def test_every_registered_comparison_names_the_label_a_run_of_the_grid_gets():
             assert {(c.task, c.a), (c.task, c.b)} <= labels, c
     assert prereg.endpoint == "held-out evaluation" and prereg.alpha == 0.05
     assert [len(f.comparisons) for f in prereg.families] == [2, 8]
+
+
+@pytest.mark.e2e
+def test_the_study_pages_results_section_says_what_results_cpu2_holds():
+    """The committed records and the page's generated section agree (regenerate with
+    ``python -m roska.report results/cpu2 --out docs/results/cpu2/figures --readme
+    docs/study-cpu2.md``)."""
+    p = subprocess.run(
+        [sys.executable, "-m", "roska.report", "results/cpu2", "--out",
+         "docs/results/cpu2/figures", "--check", "docs/study-cpu2.md"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )
+    assert p.returncode == 0, (p.stdout + p.stderr)[-4000:]
