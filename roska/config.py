@@ -30,6 +30,8 @@ BUDGETS = ("eureka", "init", "best", "best_first", "bo", "post", "uniform")
 SEARCHES = ("scbo", "uniform", "fixed", "none")
 REWARD_SOURCES = ("designer", "human", "sparse")
 FEEDBACK = ("best", "winner")
+#: ``ppo.update_precision``: the dtype of the update's matrix products
+UPDATE_PRECISIONS = ("float32", "bfloat16")
 #: What a fixed-reward row's ``method.epochs`` may name (or a positive epoch count).
 EPOCHS = ("t_eureka", "sequential", "tts")
 #: The package's config directory (Hydra's ``config_path`` of :mod:`roska.main`).
@@ -88,6 +90,11 @@ class PPOConfig:
         reward_scale: rewards are multiplied by this before anything else (rl_games'
             ``reward_shaper.scale_value``); ``normalize_reward`` then divides by the running
             return's standard deviation.
+        update_precision: ``float32`` (the default) or ``bfloat16``: the update's forward and
+            backward matrix products in bfloat16 (``torch.autocast``; parameters, Adam, the
+            loss, the advantage pass and collection stay float32). Faster only on CPUs with
+            bfloat16 instructions (AVX512_BF16, AMX), slower elsewhere, and other numbers:
+            a run in one precision does not reproduce a run in the other.
     """
 
     horizon: int = 32
@@ -117,6 +124,7 @@ class PPOConfig:
     bounds_loss_coef: float = 0.0
     normalize_value: bool = False
     update_threads: int = 1
+    update_precision: str = "float32"
 
     def validate(self) -> None:
         _check(self.horizon >= 1, "ppo.horizon", f"must be >= 1, got {self.horizon}")
@@ -152,6 +160,11 @@ class PPOConfig:
             self.activation in ("elu", "relu", "tanh"),
             "ppo.activation",
             f"must be elu, relu or tanh, got {self.activation!r}",
+        )
+        _check(
+            self.update_precision in UPDATE_PRECISIONS,
+            "ppo.update_precision",
+            f"must be float32 or bfloat16, got {self.update_precision!r}",
         )
         _check(len(self.actor_hidden) > 0, "ppo.actor_hidden", "needs at least one layer")
         _check(len(self.critic_hidden) > 0, "ppo.critic_hidden", "needs at least one layer")

@@ -51,6 +51,7 @@ from roska.procs import die_with_parent, fix_torch_threads
 from roska.publish import publish, published_summary
 from roska.records import CorruptRecord, RecordError, Summary
 from roska.rl.loggers import close_logger, make_logger_for
+from roska.rl.update import BF16_FLAGS, native_bfloat16
 from roska.rundir import (
     RunLayout,
     RunLock,
@@ -86,6 +87,12 @@ def run(cfg: Config, run_dir: Path, resumed: bool = False) -> Summary:
     published there (also one that had finished before).
     """
     fix_torch_threads(cfg.torch_threads)
+    if cfg.ppo.update_precision == "bfloat16" and native_bfloat16() is False:
+        log.warning(
+            "ppo.update_precision=bfloat16 on a CPU without bfloat16 instructions (none of %s "
+            "in /proc/cpuinfo): the update runs slower than in float32",
+            ", ".join(BF16_FLAGS),
+        )
     try:
         task_class(cfg.task.name, cfg.task.module)  # imports task.module; an unknown task fails here
     except KeyError as err:

@@ -212,6 +212,7 @@ def test_bad_config_fails_at_start_up_naming_the_key(tmp_path, override, message
         ("seed=-1", "seed: must be in [0, 2**31)"),
         ("torch_threads=0", "torch_threads: must be >= 1"),
         ("logger=mlflow", "logger: must be one of csv, tensorboard, both, wandb, none"),
+        ("ppo.update_precision=float16", "ppo.update_precision: must be float32 or bfloat16"),
     ],
 )
 def test_values_that_would_train_nonsense_fail_naming_the_key(override, message):

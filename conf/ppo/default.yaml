@@ -31,3 +31,8 @@ normalize_value: false
 # idle 2-core machine, but when another process holds a core, OpenMP's spinning threads can make
 # it 10-50x slower: 1 is the safe default.
 update_threads: 1
+# float32 | bfloat16: the update's matrix products (forward and backward) in bfloat16 under
+# torch.autocast; parameters, Adam, the loss, GAE and collection stay float32. On a CPU with
+# bfloat16 instructions (AVX512_BF16 or AMX) the update is 1.2-1.5x faster; on others it is
+# slower (roska warns). Other numbers: a seed does not reproduce across precisions.
+update_precision: float32

@@ -189,7 +189,9 @@ class PPOTrainer:
         self.advantage = GAE(
             gamma=cfg.gamma, lmbda=cfg.lmbda, value_network=value_net, average_gae=False
         )
-        self.forward = ActorCriticForward(self.actor.net, self.critic.module)
+        self.forward = ActorCriticForward(
+            self.actor.net, self.critic.module, cfg.update_precision
+        )
         self._params = actor_critic_parameters(self.actor, self.critic)
         self.lr = float(cfg.lr)
         self.optim = self._make_optim()

@@ -8,21 +8,25 @@ computes the same loss without that:
 * :class:`UpdateBatch` takes the few tensors the loss reads out of the epoch's data once;
   each mini-epoch gathers them in its permuted order once, and minibatches are contiguous views;
 * :class:`ActorCriticForward` runs the policy mean, its scale and the value in one pass, the
-  trunk once where the actor and critic share it;
+  trunk once where the actor and critic share it (its matrix products in bfloat16 with
+  ``ppo.update_precision=bfloat16``);
 * :func:`clip_ppo_loss` is the trainer's loss: ``ClipPPOLoss``'s terms (clipped objective,
   per-minibatch advantage standardisation, l2 critic loss with optional value clipping,
   optional entropy bonus) plus rl_games' :func:`bounds_loss`, as :class:`~roska.config.PPOConfig`
   sets them.
 
 Tests hold :func:`clip_ppo_loss`'s terms and gradients equal to torchrl's ``ClipPPOLoss`` on
-the same batch (to float tolerance), and its terms to hand-computed values.
+the same batch (to float tolerance), and its terms to hand-computed values; in bfloat16, the
+terms within 2 % and the gradients' direction within 1 % of float32's on the same batch.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 from collections.abc import Iterator
+from pathlib import Path
 
 import torch
 from tensordict import TensorDictBase
@@ -97,18 +101,51 @@ class UpdateBatch:
             yield UpdateBatch(*(x[start : start + size] for x in fields))
 
 
+#: the CPU flags (Linux ``/proc/cpuinfo``) of native bfloat16 matrix products
+BF16_FLAGS = ("avx512_bf16", "amx_bf16")
+
+
+def native_bfloat16(cpuinfo: str | Path = "/proc/cpuinfo") -> bool | None:
+    """Whether this CPU multiplies bfloat16 matrices natively (``None``: cannot tell).
+
+    oneDNN, which runs torch's bfloat16 matrix products on CPU, uses AVX512_BF16 or AMX where
+    the CPU has them and converts to float32 and back where it has not (then bfloat16 is
+    slower than float32).
+
+    Args:
+        cpuinfo: the file listing the CPU's ``flags`` (not there, as off Linux: ``None``).
+    """
+    try:
+        text = Path(cpuinfo).read_text(errors="replace")
+    except OSError:
+        return None
+    flags = {f for line in text.splitlines() if line.startswith("flags") for f in line.split()}
+    if not flags:
+        return None
+    return any(f in flags for f in BF16_FLAGS)
+
+
 class ActorCriticForward:
     """``obs -> (loc, scale, value)`` in one pass over the trainer's networks.
 
     Args:
         policy_net: the actor's network (``mlp`` and ``log_std``).
         value_net: the critic's network (``obs -> [B, 1]``).
+        precision: ``float32``, or ``bfloat16``: the pass (and so its backward) runs under
+            ``torch.autocast("cpu", torch.bfloat16)``, which computes the matrix products in
+            bfloat16 from float32 parameters; ``loc`` and ``value`` are returned as float32,
+            so everything after them (the loss, Adam) is float32.
 
     With a shared trunk (``policy_net.mlp`` and ``value_net`` both ``Sequential(trunk,
     head)`` over the same trunk module), the trunk runs once for both heads.
     """
 
-    def __init__(self, policy_net: GaussianPolicyNet, value_net: nn.Module) -> None:
+    def __init__(
+        self, policy_net: GaussianPolicyNet, value_net: nn.Module, precision: str = "float32"
+    ) -> None:
+        if precision not in ("float32", "bfloat16"):
+            raise ValueError(f"precision must be float32 or bfloat16, got {precision!r}")
+        self.bf16 = precision == "bfloat16"
         self.policy_net = policy_net
         mlp = policy_net.mlp
         self.trunk: nn.Module = nn.Identity()
@@ -125,10 +162,16 @@ class ActorCriticForward:
             self.trunk, self.heads = mlp[0], (mlp[1], value_net[1])
 
     def __call__(self, obs: Tensor) -> tuple[Tensor, Tensor, Tensor]:
-        """``obs [B, O] -> (loc [B, A], scale [B, A], value [B, 1])``."""
-        h = self.trunk(obs)
-        loc = self.heads[0](h)
-        value = self.heads[1](h)
+        """``obs [B, O] -> (loc [B, A], scale [B, A], value [B, 1])``, all float32."""
+        cast = (
+            torch.autocast("cpu", dtype=torch.bfloat16) if self.bf16 else contextlib.nullcontext()
+        )
+        with cast:
+            h = self.trunk(obs)
+            loc = self.heads[0](h)
+            value = self.heads[1](h)
+        if self.bf16:
+            loc, value = loc.float(), value.float()
         return loc, self.policy_net.scale(loc), value
 
 

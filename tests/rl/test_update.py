@@ -18,7 +18,13 @@ from roska.envs import make_task
 from roska.reward.builtin import builtin_reward
 from roska.rl.actor_critic import GaussianPolicyNet, actor_critic_parameters, normal_log_prob
 from roska.rl.trainer import LOSS_TERMS, PPOTrainer
-from roska.rl.update import UpdateBatch, bounds_loss, clip_ppo_loss
+from roska.rl.update import (
+    ActorCriticForward,
+    UpdateBatch,
+    bounds_loss,
+    clip_ppo_loss,
+    native_bfloat16,
+)
 
 SETTINGS = {
     "separate": dict(),
@@ -205,3 +211,72 @@ def test_fields_are_the_dataclass_fields_in_order_and_not_copies():
     assert all(x is getattr(b, k) for x, k in zip(b.fields(), names, strict=True))  # in order
     mb = next(b.minibatches(2))
     assert mb.observation.data_ptr() == b.observation.data_ptr()  # views, no copies
+
+
+# -- ppo.update_precision=bfloat16 -------------------------------------------------------------
+
+
+def _flat_grad(total: torch.Tensor, params: list) -> torch.Tensor:
+    return torch.cat([g.reshape(-1) for g in torch.autograd.grad(total, params)])
+
+
+@pytest.mark.parametrize("name", sorted(SETTINGS))
+def test_bfloat16_terms_and_gradient_are_float32s_within_the_stated_tolerance(name):
+    """The stated tolerance of the bfloat16 update: on the same minibatch of training data,
+    every loss term within 2 % (relative, or 1e-3 absolute) of float32's and the gradient's
+    cosine with float32's above 0.999 and its norm within 2 % (measured: cosine 0.99998,
+    norm 0.996-1.0004, the mean 4e-4 off); the products really run in
+    bfloat16 (the mean differs from float32's, by at most a bfloat16 rounding's worth)."""
+    tr = _trainer(**SETTINGS[name])
+    tr.learn(1)
+    data = tr.collect()
+    tr.prepare(data)
+    batch = UpdateBatch.from_data(data).permuted(torch.randperm(data.numel())[:64])
+    half = ActorCriticForward(tr.actor.net, tr.critic.module, "bfloat16")
+    (loc32, scale32, value32), (loc16, scale16, value16) = (
+        f(batch.observation) for f in (tr.forward, half)
+    )
+    assert loc16.dtype == value16.dtype == scale16.dtype == torch.float32
+    assert 0 < float((loc16 - loc32).detach().abs().max()) < 0.05
+    out32 = clip_ppo_loss(loc32, scale32, value32, batch, tr.cfg)
+    out16 = clip_ppo_loss(loc16, scale16, value16, batch, tr.cfg)
+    for k in LOSS_TERMS:
+        if k in out32:
+            torch.testing.assert_close(out16[k], out32[k], rtol=2e-2, atol=1e-3, msg=k)
+    g32 = _flat_grad(sum(out32[k] for k in LOSS_TERMS if k in out32), tr._params)
+    g16 = _flat_grad(sum(out16[k] for k in LOSS_TERMS if k in out16), tr._params)
+    assert float(torch.nn.functional.cosine_similarity(g16, g32, dim=0)) > 0.999
+    assert abs(float(g16.norm() / g32.norm()) - 1) < 0.02
+    tr.close()
+
+
+def test_a_bfloat16_update_is_deterministic_and_not_float32s():
+    def trained(precision):
+        tr = _trainer(update_precision=precision, **SETTINGS["rl_games"])
+        tr.learn(2)
+        state = {k: v.clone() for k, v in tr.actor.state_dict().items()}
+        tr.close()
+        return state
+
+    a, b, c = trained("bfloat16"), trained("bfloat16"), trained("float32")
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    assert not all(torch.equal(a[k], c[k]) for k in a)
+    assert all(v.dtype == torch.float32 for v in a.values())
+
+
+def test_native_bfloat16_reads_the_cpu_flags(tmp_path):
+    info = tmp_path / "cpuinfo"
+    info.write_text("processor\t: 0\nflags\t\t: fpu sse2 avx2 avx512f avx512_bf16\n")
+    assert native_bfloat16(info) is True
+    info.write_text("processor\t: 0\nflags\t\t: fpu sse2 avx2 fma\n")
+    assert native_bfloat16(info) is False
+    info.write_text("processor\t: 0\n")
+    assert native_bfloat16(info) is None
+    assert native_bfloat16(tmp_path / "absent") is None
+
+
+def test_an_unknown_precision_is_refused():
+    tr = _trainer()
+    with pytest.raises(ValueError, match="float32 or bfloat16"):
+        ActorCriticForward(tr.actor.net, tr.critic.module, "float16")
+    tr.close()
