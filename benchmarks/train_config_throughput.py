@@ -31,7 +31,9 @@ Per task it measures, epoch by epoch, interleaved (so a busy shared machine slow
                               ``randperm`` order, per minibatch the forward pass, the loss with
                               the terms the config enables (clipped objective, value error,
                               clipped where ``clip_value``, bounds loss, entropy), backward,
-                              gradient clipping where the config clips, fused Adam
+                              gradient clipping where the config clips, fused Adam; with
+                              ``ppo.update_precision=bfloat16`` the forward pass (and so its
+                              backward) under ``torch.autocast`` in bfloat16, as the trainer's
 
 Figures are medians over ``--epochs`` rounds after ``--warmup`` epochs (the two workers take
 turns going first). Ratios (the JSON line), each the median of the rounds' own ratios:
@@ -44,6 +46,7 @@ Usage::
 
     python benchmarks/train_config_throughput.py [--tasks ant humanoid ...] [--scale small]
         [--epochs 8] [--warmup 3] [--baseline REV | --no-baseline] [--override KEY=VALUE ...]
+        [--precision float32|bfloat16]
 
 Prints a table, then one JSON line ``{"results": {"<task>": {"ratios": {...}, ...}}, ...}``.
 """
@@ -152,6 +155,8 @@ class Worker:
                str(args.torch_threads), "--reward", args.reward, "--seed", str(args.seed)]
         for o in args.override:
             cmd += ["--override", o]
+        if root is None and args.precision != "float32":
+            cmd += ["--override", f"ppo.update_precision={args.precision}"]
         self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                      text=True, env=env, cwd="/tmp")
         self._read()
@@ -282,6 +287,7 @@ class Floor:
         cfg, n, mb = self.cfg, self.frames, self.mb
         eps = cfg.clip_epsilon
         clip = math.isfinite(cfg.max_grad_norm)
+        bf16 = cfg.update_precision == "bfloat16"
         t0 = time.perf_counter()
         obs, act, old_lp, adv, vt, v_old = self.data
         with torch.no_grad():
@@ -302,8 +308,10 @@ class Floor:
             obs_p, act_p, lp_p, adv_p, vt_p, vo_p = (x.index_select(0, perm) for x in self.data)
             for s in range(0, n - mb + 1, mb):
                 o, a, lp0 = obs_p[s:s + mb], act_p[s:s + mb], lp_p[s:s + mb]
-                h = self.trunk(o)
-                loc, value = self.pi(h), self.v(h)
+                with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+                    h = self.trunk(o)
+                    loc, value = self.pi(h), self.v(h)
+                loc, value = loc.float(), value.float()
                 std = self.log_std.exp()
                 lp = (-((a - loc) ** 2) / (2 * std**2) - self.log_std - 0.9189385).sum(-1)
                 w = (lp - lp0).exp().unsqueeze(-1)
@@ -357,7 +365,7 @@ def median(xs: list[float]) -> float:
 def bench_task(name: str, args: argparse.Namespace, base: Path | None) -> dict:
     import torch
 
-    cfg = compose(name, args.scale, args.override)
+    cfg = compose(name, args.scale, [*args.override, f"ppo.update_precision={args.precision}"])
     frames = cfg.scale.num_envs * cfg.ppo.horizon
     if args.reward == "designer":
         args = argparse.Namespace(**{**vars(args), "reward": str(designer_reward(cfg, args.seed))})
@@ -448,6 +456,9 @@ def main() -> None:
                         "task) or the path of reward code")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--override", action="append", default=[], help="extra Hydra overrides")
+    p.add_argument("--precision", choices=("float32", "bfloat16"), default="float32",
+                   help="this checkout's ppo.update_precision (and the floor's); the baseline "
+                   "predates the option and updates in float32")
     p.add_argument("--baseline", default=BASELINE, help="the commit to compare with")
     p.add_argument("--no-baseline", action="store_true")
     p.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
@@ -463,7 +474,8 @@ def main() -> None:
 
     print(f"# scale={args.scale}, {args.threads} MuJoCo / {args.torch_threads} torch thread(s), "
           f"medians of {args.epochs} epochs; {platform.machine()}, {os.cpu_count()} cores, "
-          f"torch {torch.__version__}; baseline {args.baseline if base else 'none'}")
+          f"torch {torch.__version__}; update in {args.precision}; "
+          f"baseline {args.baseline if base else 'none'}")
     head = ("task", "copies", "epoch", "collect", "update", "physics", "floor", "phys/coll",
             "upd/floor", "base epoch", "epoch/base", "bound/base")
     print("| " + " | ".join(head) + " |")
@@ -480,7 +492,8 @@ def main() -> None:
         print("| " + " | ".join(cells) + " |")
 
     print(json.dumps({"results": rounded(results), "scale": args.scale, "threads": args.threads,
-                      "torch_threads": args.torch_threads, "baseline": args.baseline if base else None,
+                      "torch_threads": args.torch_threads, "precision": args.precision,
+                      "baseline": args.baseline if base else None,
                       "machine": f"{platform.machine()} {os.cpu_count()} cores"}))
 
 

@@ -432,3 +432,19 @@ def test_ctrl_c_prints_one_line_with_the_resume_command(tmp_path):
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert len(lines) <= 5 and "Traceback" not in err, err[-2000:]
     assert lines[-1].endswith(f"python -m roska.main resume={run_dir}")
+
+
+@pytest.mark.parametrize("native, warned", [(False, True), (True, False), (None, False)])
+def test_bfloat16_on_a_cpu_without_it_warns_at_start_up(monkeypatch, caplog, tmp_path, native,
+                                                         warned):
+    import roska.main as main_module
+    from roska.config import Config, ConfigError
+
+    cfg = Config()
+    cfg.ppo.update_precision = "bfloat16"
+    cfg.task.name = "no_such_task"  # run() stops right after its start-up checks
+    monkeypatch.setattr(main_module, "native_bfloat16", lambda: native)
+    with caplog.at_level("WARNING", logger="roska.main"), pytest.raises(ConfigError):
+        main_module.run(cfg, tmp_path / "run")
+    assert ("without bfloat16 instructions" in caplog.text) is warned
+    assert not (tmp_path / "run").exists()
