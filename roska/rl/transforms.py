@@ -441,30 +441,44 @@ class RunningObsNorm(Transform):
     @torch.no_grad()
     def update(self, x: torch.Tensor) -> None:
         """Merge a batch ``x [B, dim]`` into the statistics (Chan et al.'s parallel update)."""
-        x = x.reshape(-1, self.loc.numel()).double()
+        self._merge(x.reshape(-1, self.loc.numel()).double())
+
+    def _merge(self, x: torch.Tensor) -> None:
+        """:meth:`update` of float64 rows ``x [B, dim]``.
+
+        With ``n`` rows so far, ``b`` new ones, their mean ``m`` and variance ``v``, ``t = n +
+        b`` and ``d = m - loc``: ``loc += d b / t``, ``var = (var n + v b + d^2 n b / t) / t``.
+        The scalars are Python floats (the same float64 arithmetic as 0-d tensors, without a
+        tensor operation each: this runs at every env step).
+        """
         b = x.shape[0]
         if b == 0:
             return
         mean = x.mean(0)
         var = x.var(0, unbiased=False)
-        total = self.count + b
+        count = float(self.count)
+        total = count + b
         delta = mean - self.loc
         self.loc += delta * (b / total)
-        m2 = self.var * self.count + var * b + delta**2 * (self.count * b / total)
-        self.var.copy_(m2 / total)
+        m2 = self.var * count + var * b + delta**2 * (count * b / total)
+        torch.div(m2, total, out=self.var)
         self.count.fill_(total)
 
     def normalize(self, x: torch.Tensor) -> torch.Tensor:
         """``(x - loc) / sqrt(var + eps)``, clipped; the input's dtype is kept."""
-        y = (x.double() - self.loc) / torch.sqrt(self.var + self.eps)
-        return y.clamp(-self.clip, self.clip).to(x.dtype)
+        return self._normalized(x.double(), x.dtype)
+
+    def _normalized(self, x: torch.Tensor, dtype: torch.dtype) -> torch.Tensor:
+        y = (x - self.loc) / torch.sqrt(self.var + self.eps)
+        return y.clamp(-self.clip, self.clip).to(dtype)
 
     def observe(self, obs: torch.Tensor) -> torch.Tensor:
         """A step's observations ``[B, dim]``: merged into the statistics (unless
-        :attr:`frozen`), then returned normalised with them."""
+        :attr:`frozen`), then returned normalised with them (one float64 copy for both)."""
+        x = obs.double()
         if not self.frozen:
-            self.update(obs)
-        return self.normalize(obs)
+            self._merge(x.reshape(-1, self.loc.numel()))
+        return self._normalized(x, obs.dtype)
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         next_tensordict.set("observation", self.observe(next_tensordict.get("observation")))

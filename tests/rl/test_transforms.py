@@ -24,6 +24,28 @@ def test_running_obs_norm_matches_batch_statistics():
     assert norm.normalize(torch.tensor([[1e6, 0.0]]))[0, 0].item() == 5.0  # clipped
 
 
+def test_obs_norm_observe_is_chans_update_then_normalise_bit_for_bit():
+    """observe() against the formulas written out with 0-d tensors (the statistics' own
+    float64 arithmetic), over 300 batches: the same bits, in the statistics and the output."""
+    g = torch.Generator().manual_seed(0)
+    norm = RunningObsNorm(5)
+    loc, var, count = torch.zeros(5, dtype=torch.float64), torch.ones(5, dtype=torch.float64), \
+        torch.tensor(0.0, dtype=torch.float64)
+    for i in range(300):
+        x = torch.randn(7, 5, generator=g) * (1 + i % 4) + i % 3
+        y = norm.observe(x)
+        xd = x.double()
+        b, total = 7, count + 7
+        delta = xd.mean(0) - loc
+        loc = loc + delta * (b / total)
+        var = (var * count + xd.var(0, unbiased=False) * b + delta**2 * (count * b / total)) / total
+        count = total
+        ref = ((xd - loc) / torch.sqrt(var + 1e-8)).clamp(-5.0, 5.0).float()
+        assert torch.equal(y, ref) and y.dtype == torch.float32
+    assert torch.equal(norm.loc, loc) and torch.equal(norm.var, var)
+    assert float(norm.count) == 300 * 7
+
+
 def test_return_normalizer_by_hand():
     rn = ReturnNormalizer(num_envs=1, gamma=0.5)
     r = torch.tensor([[1.0, 1.0, 1.0]])
