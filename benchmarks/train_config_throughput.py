@@ -33,7 +33,7 @@ Per task it measures, epoch by epoch, interleaved (so a busy shared machine slow
                               clipped where ``clip_value``, bounds loss, entropy), backward,
                               gradient clipping where the config clips, fused Adam; with
                               ``ppo.update_precision=bfloat16`` the forward pass (and so its
-                              backward) under ``torch.autocast`` in bfloat16, as the trainer's
+                              backward) under ``torch.autocast`` in bfloat16, as in the trainer
 
 Figures are medians over ``--epochs`` rounds after ``--warmup`` epochs (the two workers take
 turns going first). Ratios (the JSON line), each the median of the rounds' own ratios:

@@ -34,5 +34,6 @@ update_threads: 1
 # float32 | bfloat16: the update's matrix products (forward and backward) in bfloat16 under
 # torch.autocast; parameters, Adam, the loss, GAE and collection stay float32. On a CPU with
 # bfloat16 instructions (AVX512_BF16 or AMX) the update takes 0.5-0.85 of float32's time (the
-# wide networks gain most; docs/performance.md); on others it is slower (roska warns). Other numbers: a seed does not reproduce across precisions.
+# wide networks gain most; docs/performance.md); on others it is slower (roska warns). Other
+# numbers: a seed does not reproduce across precisions.
 update_precision: float32

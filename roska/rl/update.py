@@ -17,7 +17,8 @@ computes the same loss without that:
 
 Tests hold :func:`clip_ppo_loss`'s terms and gradients equal to torchrl's ``ClipPPOLoss`` on
 the same batch (to float tolerance), and its terms to hand-computed values; in bfloat16, the
-terms within 2 % and the gradients' direction within 1 % of float32's on the same batch.
+terms within 2 % of float32's on the same batch, the gradient's cosine with float32's above
+0.999 and its norm within 2 %.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import torch
 from tensordict import TensorDictBase
 from torch import Tensor, nn
 
-from roska.config import PPOConfig
+from roska.config import UPDATE_PRECISIONS, PPOConfig
 from roska.rl.actor_critic import LOG_PROB_KEY, GaussianPolicyNet, normal_entropy, normal_log_prob
 
 #: ``ClipPPOLoss``'s advantage standardisation floor (torchrl: float32 resolution).
@@ -143,8 +144,8 @@ class ActorCriticForward:
     def __init__(
         self, policy_net: GaussianPolicyNet, value_net: nn.Module, precision: str = "float32"
     ) -> None:
-        if precision not in ("float32", "bfloat16"):
-            raise ValueError(f"precision must be float32 or bfloat16, got {precision!r}")
+        if precision not in UPDATE_PRECISIONS:
+            raise ValueError(f"precision must be one of {UPDATE_PRECISIONS}, got {precision!r}")
         self.bf16 = precision == "bfloat16"
         self.policy_net = policy_net
         mlp = policy_net.mlp

@@ -277,6 +277,6 @@ def test_native_bfloat16_reads_the_cpu_flags(tmp_path):
 
 def test_an_unknown_precision_is_refused():
     tr = _trainer()
-    with pytest.raises(ValueError, match="float32 or bfloat16"):
+    with pytest.raises(ValueError, match="precision must be one of"):
         ActorCriticForward(tr.actor.net, tr.critic.module, "float16")
     tr.close()
